@@ -1,13 +1,14 @@
 //! Contacts between two discs: the pair, the law that acts on it and its history.
 
 use super::models::{
-    BreakList, ContactForce, FlatJoint, JointPlanes, Kinematics, Linear, LinearParams, ModelKind,
-    ParallelBond, SmoothJoint, SmoothJointParams, Stiffness,
+    BreakList, ContactForce, FlatJoint, JointPlanes, Kinematics, Linear, LinearParams, Materials,
+    ModelKind, ParallelBond, SmoothJoint, SmoothJointParams, Stiffness,
 };
 use serde::{Deserialize, Serialize};
 
 /// The law acting on a contact, with its state. Enum dispatch keeps the contact loop free of
-/// indirection; every variant is `Copy` and lives inline in the contact array.
+/// indirection; every variant is `Copy` and lives inline in the contact array. The constants of
+/// each variant's material are in the world's `Materials`, at the variant's `material` index.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law {
     Linear(Linear),
@@ -20,12 +21,19 @@ impl Law {
     /// Evaluates the law for this step, updating its history. Returns the force and whether the
     /// contact is active (bonded or carrying load).
     #[inline(always)]
-    pub fn force(&mut self, k: &Kinematics, breaks: &mut BreakList) -> (ContactForce, bool) {
+    pub fn force(
+        &mut self,
+        k: &Kinematics,
+        materials: &Materials,
+        breaks: &mut BreakList,
+    ) -> (ContactForce, bool) {
         match self {
-            Law::Linear(l) => l.force(k),
-            Law::ParallelBond(b) => b.force(k, breaks),
-            Law::FlatJoint(f) => f.force(k, breaks),
-            Law::SmoothJoint(s) => s.force(k, breaks),
+            Law::Linear(l) => l.force(k, &materials.linear[l.material as usize]),
+            Law::ParallelBond(b) => {
+                b.force(k, &materials.parallel_bond[b.material as usize], breaks)
+            }
+            Law::FlatJoint(f) => f.force(k, &materials.flat_joint[f.material as usize], breaks),
+            Law::SmoothJoint(s) => s.force(k, &materials.smooth_joint[s.material as usize], breaks),
         }
     }
 
@@ -48,11 +56,11 @@ impl Law {
         }
     }
 
-    pub fn stiffness(&self) -> Stiffness {
+    pub fn stiffness(&self, materials: &Materials) -> Stiffness {
         match self {
             Law::Linear(l) => l.stiffness(),
-            Law::ParallelBond(b) => b.stiffness(),
-            Law::FlatJoint(f) => f.stiffness(),
+            Law::ParallelBond(b) => b.stiffness(&materials.parallel_bond[b.material as usize]),
+            Law::FlatJoint(f) => f.stiffness(&materials.flat_joint[f.material as usize]),
             Law::SmoothJoint(s) => s.stiffness(),
         }
     }
@@ -85,7 +93,15 @@ impl NewContactRule {
     }
 
     /// Creates the law for a new pair with centres `pi`, `pj`, radii `ri`, `rj`.
-    pub fn create(&self, pi: [f64; 2], pj: [f64; 2], ri: f64, rj: f64, thickness: f64) -> Law {
+    pub fn create(
+        &self,
+        materials: &mut Materials,
+        pi: [f64; 2],
+        pj: [f64; 2],
+        ri: f64,
+        rj: f64,
+        thickness: f64,
+    ) -> Law {
         if let Some((planes, sj)) = &self.joints {
             if planes.crosses(pi, pj) {
                 let branch = [pj[0] - pi[0], pj[1] - pi[1]];
@@ -97,6 +113,7 @@ impl NewContactRule {
                 };
                 let un0 = SmoothJoint::projected_overlap(ri + rj - d, n, [planes.nx, planes.ny]);
                 return Law::SmoothJoint(SmoothJoint::new(
+                    materials,
                     sj,
                     ri,
                     rj,
@@ -108,6 +125,23 @@ impl NewContactRule {
                 ));
             }
         }
-        Law::Linear(Linear::new(&self.linear, ri, rj, thickness))
+        Law::Linear(Linear::new(materials, &self.linear, ri, rj, thickness))
+    }
+}
+
+#[cfg(test)]
+mod size_probe {
+    #[test]
+    fn print_sizes() {
+        use super::*;
+        eprintln!(
+            "SIZES contact {} law {} pb {} fj {} sj {} lin {}",
+            std::mem::size_of::<Contact>(),
+            std::mem::size_of::<Law>(),
+            std::mem::size_of::<ParallelBond>(),
+            std::mem::size_of::<FlatJoint>(),
+            std::mem::size_of::<SmoothJoint>(),
+            std::mem::size_of::<Linear>()
+        );
     }
 }

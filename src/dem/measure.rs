@@ -25,7 +25,7 @@ impl World {
         };
         let mut law = c.law;
         let mut brk = BreakList::default();
-        law.force(&kin, &mut brk).0
+        law.force(&kin, &self.materials, &mut brk).0
     }
 
     /// Average stress (Pa, compression positive) of the discs whose centres lie in the

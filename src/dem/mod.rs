@@ -14,7 +14,7 @@ pub mod world;
 
 pub use contact::{Contact, Law, NewContactRule};
 pub use error::SimError;
-pub use models::{BreakMode, ModelKind};
+pub use models::{BreakMode, Materials, ModelKind};
 pub use particles::{fix, Particles};
 pub use wall::{Wall, WallShape};
 pub use world::{BreakEvent, SimParams, World};

@@ -14,7 +14,7 @@
 use super::contact::{Contact, Law, NewContactRule};
 use super::error::SimError;
 use super::grid::CellGrid;
-use super::models::{BreakList, BreakMode, ContactForce, Kinematics, ModelKind};
+use super::models::{BreakList, BreakMode, ContactForce, Kinematics, Materials, ModelKind};
 use super::particles::{fix, Particles};
 use super::wall::{wall_contact_force, Wall, WallContact, WallShape};
 use rayon::prelude::*;
@@ -86,6 +86,8 @@ impl BreakEvent {
 pub struct World {
     pub particles: Particles,
     pub contacts: Vec<Contact>,
+    /// The constants of the contacts' laws, indexed by each law's `material`.
+    pub materials: Materials,
     pub walls: Vec<Wall>,
     pub wall_contacts: Vec<WallContact>,
     pub params: SimParams,
@@ -295,6 +297,7 @@ impl World {
         World {
             particles: Particles::default(),
             contacts: Vec::new(),
+            materials: Materials::default(),
             walls: Vec::new(),
             wall_contacts: Vec::new(),
             params,
@@ -334,8 +337,8 @@ impl World {
         self.walls.len() - 1
     }
 
-    /// Adds a contact with an explicit law (for bonds). `i` and `j` are swapped if needed so
-    /// that `i < j`; the law must have been built for that order.
+    /// Adds a contact with an explicit law (for bonds), built against this world's `materials`.
+    /// `i < j`; the law must have been built for that order.
     pub fn add_contact(&mut self, i: u32, j: u32, law: Law, tag: u16) {
         debug_assert!(i < j, "contacts are stored with i < j");
         self.dirty = true;
@@ -453,13 +456,14 @@ impl World {
             };
             let (fx, fy, mz) = (&mut fx[..n], &mut fy[..n], &mut mz[..n]);
             let breaks = &mut self.breaks;
+            let materials = &self.materials;
             let mut chunk_sum = 0.0;
             let last = self.contacts.len().saturating_sub(1);
             for (idx, c) in self.contacts.iter_mut().enumerate() {
                 let (i, j) = (c.i as usize, c.j as usize);
                 let k = view.kinematics(i, j, dt);
                 let mut brk = BreakList::default();
-                let (f, act) = c.law.force(&k, &mut brk);
+                let (f, act) = c.law.force(&k, materials, &mut brk);
                 active += act as usize;
                 // Summed per chunk exactly as the parallel path does, for identical bits.
                 chunk_sum += f.fx.abs() + f.fy.abs();
@@ -481,6 +485,7 @@ impl World {
             self.slots
                 .resize(self.contacts.len(), ContactForce::default());
             let view = View::new(p);
+            let materials = &self.materials;
             let results: Vec<(usize, f64, Vec<BreakEvent>)> = self
                 .contacts
                 .par_chunks_mut(CHUNK)
@@ -492,7 +497,7 @@ impl World {
                     for (c, slot) in cs.iter_mut().zip(slots.iter_mut()) {
                         let k = view.kinematics(c.i as usize, c.j as usize, dt);
                         let mut brk = BreakList::default();
-                        let (f, a) = c.law.force(&k, &mut brk);
+                        let (f, a) = c.law.force(&k, materials, &mut brk);
                         act += a as usize;
                         fs += f.fx.abs() + f.fy.abs();
                         *slot = f;
@@ -708,13 +713,15 @@ impl World {
         let mut merged = Vec::with_capacity(old.len().max(self.pairs.len()));
         let (mut a, mut b) = (0, 0);
         let t = self.thickness;
-        let create = |i: u32, j: u32| -> Contact {
+        let (rule, materials) = (&self.rule, &mut self.materials);
+        let mut create = |i: u32, j: u32| -> Contact {
             let (iu, ju) = (i as usize, j as usize);
             Contact {
                 i,
                 j,
                 tag: 0,
-                law: self.rule.create(
+                law: rule.create(
+                    materials,
                     [p.x[iu], p.y[iu]],
                     [p.x[ju], p.y[ju]],
                     p.radius[iu],
@@ -962,7 +969,7 @@ impl World {
             ]
         };
         for c in &self.contacts {
-            let s = c.law.stiffness();
+            let s = c.law.stiffness(&self.materials);
             let (i, j) = (c.i as usize, c.j as usize);
             let (_, n, overlap, _) = self.pair_geometry(i, j);
             let (di, dj) = (p.radius[i] - 0.5 * overlap, p.radius[j] - 0.5 * overlap);

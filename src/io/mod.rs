@@ -152,26 +152,28 @@ pub(crate) mod testutil {
         w.particles.vy[3] = -1.5e-3;
         w.particles.theta[4] = 0.125;
         let t = w.thickness;
-        let bond = |w: &World, i: usize, j: usize| {
+        let bond = |w: &mut World, i: usize, j: usize| {
             let (_, _, overlap, th) = w.pair_geometry(i, j);
-            let p = &w.particles;
+            let (ri, rj) = (w.particles.radius[i], w.particles.radius[j]);
             Law::ParallelBond(ParallelBond::install(
+                &mut w.materials,
                 &pb,
-                p.radius[i],
-                p.radius[j],
+                ri,
+                rj,
                 t,
                 overlap,
                 th,
             ))
         };
         for &(i, j) in &[(0, 1), (1, 2), (0, 3), (1, 3)] {
-            let law = bond(&w, i, j);
+            let law = bond(&mut w, i, j);
             w.add_contact(i as u32, j as u32, law, 0);
         }
         let planes = JointPlanes::at_angle(0.0, 1.0e-3, 0.5e-3);
         let p = &w.particles;
         let branch = [p.x[4] - p.x[2], p.y[4] - p.y[2]];
         let joint = SmoothJoint::new(
+            &mut w.materials,
             &sj,
             p.radius[2],
             p.radius[4],
@@ -181,7 +183,8 @@ pub(crate) mod testutil {
             0.0,
             true,
         );
-        let linear = crate::dem::models::Linear::new(&lin, p.radius[3], p.radius[4], t);
+        let linear =
+            crate::dem::models::Linear::new(&mut w.materials, &lin, p.radius[3], p.radius[4], t);
         w.add_contact(2, 4, Law::SmoothJoint(joint), 2);
         w.add_contact(3, 4, Law::Linear(linear), 1);
         let ev = |step, x, y, mode, model, i, j, tag| BreakEvent {

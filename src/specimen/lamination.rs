@@ -7,7 +7,7 @@ use crate::dem::models::{
     FlatJoint, FlatJointParams, JointPlanes, LinearParams, ParallelBond, ParallelBondParams,
     SmoothJoint, SmoothJointParams,
 };
-use crate::dem::{Law, NewContactRule, World};
+use crate::dem::{Law, Materials, NewContactRule, World};
 use serde::{Deserialize, Serialize};
 
 /// The bonded model of the rock between laminae.
@@ -31,13 +31,13 @@ impl MatrixModel {
         }
     }
 
-    fn install(&self, ri: f64, rj: f64, t: f64, overlap: f64, theta_rel: f64) -> Law {
+    fn install(&self, m: &mut Materials, ri: f64, rj: f64, t: f64, u0: f64, th0: f64) -> Law {
         match self {
             MatrixModel::FlatJoint(f) => {
-                Law::FlatJoint(FlatJoint::install(f, ri, rj, t, overlap, theta_rel))
+                Law::FlatJoint(FlatJoint::install(m, f, ri, rj, t, u0, th0))
             }
             MatrixModel::ParallelBond(p) => {
-                Law::ParallelBond(ParallelBond::install(p, ri, rj, t, overlap, theta_rel))
+                Law::ParallelBond(ParallelBond::install(m, p, ri, rj, t, u0, th0))
             }
         }
     }
@@ -115,25 +115,29 @@ pub fn bond(w: &mut World, spec: &BondSpec) -> BondReport {
         if overlap <= -gap {
             continue;
         }
+        let m = &mut w.materials;
         let (pi, pj) = ([p.x[i], p.y[i]], [p.x[j], p.y[j]]);
         let (ri, rj) = (p.radius[i], p.radius[j]);
         let crossing = planes.filter(|pl| pl.crosses(pi, pj));
         let (law, tag) = if let (Some(pl), Some(l)) = (crossing, spec.lamination.as_ref()) {
             report.joint_bonds += 1;
             let branch = [pj[0] - pi[0], pj[1] - pi[1]];
-            let sj = SmoothJoint::new(&l.joint, ri, rj, t, branch, [pl.nx, pl.ny], 0.0, true);
+            let sj = SmoothJoint::new(m, &l.joint, ri, rj, t, branch, [pl.nx, pl.ny], 0.0, true);
             (Law::SmoothJoint(sj), tag::JOINT)
         } else {
             let odd = planes.is_some_and(|pl| pl.layer(pi[0], pi[1]).rem_euclid(2) == 1);
             match (odd, spec.alternate) {
                 (true, Some(alt)) => {
                     report.alternate_bonds += 1;
-                    (alt.install(ri, rj, t, overlap, theta_rel), tag::MATRIX_ALT)
+                    (
+                        alt.install(m, ri, rj, t, overlap, theta_rel),
+                        tag::MATRIX_ALT,
+                    )
                 }
                 _ => {
                     report.matrix_bonds += 1;
                     (
-                        spec.matrix.install(ri, rj, t, overlap, theta_rel),
+                        spec.matrix.install(m, ri, rj, t, overlap, theta_rel),
                         tag::MATRIX,
                     )
                 }

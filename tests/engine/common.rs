@@ -68,6 +68,7 @@ pub fn bond_touching(w: &mut World, bond: &ParallelBondParams, gap: f64) {
             if overlap > -gap {
                 let p = &w.particles;
                 let law = Law::ParallelBond(ParallelBond::install(
+                    &mut w.materials,
                     bond,
                     p.radius[i],
                     p.radius[j],

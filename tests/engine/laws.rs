@@ -177,7 +177,15 @@ fn fj_params() -> FlatJointParams {
 
 fn fj_pair() -> World {
     let mut w = two_discs(R, params());
-    let law = Law::FlatJoint(FlatJoint::install(&fj_params(), R, R, T, 0.0, 0.0));
+    let law = Law::FlatJoint(FlatJoint::install(
+        &mut w.materials,
+        &fj_params(),
+        R,
+        R,
+        T,
+        0.0,
+        0.0,
+    ));
     w.add_contact(0, 1, law, 0);
     w
 }
@@ -297,7 +305,17 @@ fn sj_pair(angle_deg: f64, bonded: bool, dilation_deg: f64) -> World {
     let plane = 30f64.to_radians();
     let n = [-plane.sin(), plane.cos()];
     let branch = [w.particles.x[1], w.particles.y[1]];
-    let law = SmoothJoint::new(&sj_params(dilation_deg), R, R, T, branch, n, 0.0, bonded);
+    let law = SmoothJoint::new(
+        &mut w.materials,
+        &sj_params(dilation_deg),
+        R,
+        R,
+        T,
+        branch,
+        n,
+        0.0,
+        bonded,
+    );
     w.add_contact(0, 1, Law::SmoothJoint(law), 0);
     w
 }
@@ -416,7 +434,8 @@ fn bonded_smooth_joint_breaks_in_tension_at_its_strength() {
 fn linear_contact_has_no_tension_and_slips_at_mu_fn() {
     let mut w = two_discs(R, params());
     let lin = linear(1e9);
-    w.add_contact(0, 1, Law::Linear(Linear::new(&lin, R, R, T)), 0);
+    let law = Law::Linear(Linear::new(&mut w.materials, &lin, R, R, T));
+    w.add_contact(0, 1, law, 0);
     place(&mut w, 1e-6);
     assert_eq!(w.particles.fx[1], 0.0);
     let u = 1e-6;
@@ -449,12 +468,8 @@ fn flat_joint_sheared_breaks_each_element_at_cohesion_times_its_area() {
     let kn = EB / (2.0 * R);
     let ks = kn / p.kratio;
     let mut w = two_discs(R, params());
-    w.add_contact(
-        0,
-        1,
-        Law::FlatJoint(FlatJoint::install(&p, R, R, T, 0.0, 0.0)),
-        0,
-    );
+    let law = Law::FlatJoint(FlatJoint::install(&mut w.materials, &p, R, R, T, 0.0, 0.0));
+    w.add_contact(0, 1, law, 0);
     let dt = 1e-7;
     let v = 0.37;
     let (steps, hist) = shear_until_break(&mut w, v, 100_000);

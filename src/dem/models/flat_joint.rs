@@ -22,7 +22,10 @@
 //! compression at their lever arms, a partly or fully broken face resists relative rotation
 //! while it is pressed: the mechanism that gives the flat joint its realistic UCS/tension ratio.
 
-use super::{coulomb_cap, BreakList, BreakMode, ContactForce, Kinematics, Stiffness};
+use super::{
+    coulomb_cap, intern, BreakList, BreakMode, ContactForce, Kinematics, MaterialId, Materials,
+    Stiffness,
+};
 use serde::{Deserialize, Serialize};
 
 /// Maximum number of interface elements per flat joint.
@@ -49,8 +52,33 @@ pub struct FlatJointParams {
     pub friction: f64,
 }
 
+/// What every flat joint of one material shares (an entry of `Materials::flat_joint`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatJointMaterial {
+    pub params: FlatJointParams,
+    /// Disc thickness t (m).
+    pub thickness: f64,
+    /// `tan(phi)` of the bond.
+    pub tan_phi: f64,
+}
+
+impl FlatJointMaterial {
+    /// The entry for `p` at thickness `thickness` in `materials`, added if new.
+    pub fn id(materials: &mut Materials, p: &FlatJointParams, thickness: f64) -> MaterialId {
+        let m = FlatJointMaterial {
+            params: *p,
+            thickness,
+            tan_phi: p.friction_angle.tan(),
+        };
+        intern(&mut materials.flat_joint, m)
+    }
+}
+
+/// State of one flat joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlatJoint {
+    /// Index into `Materials::flat_joint`.
+    pub material: MaterialId,
     pub elements: u8,
     /// Bit e set = element e bonded.
     pub bonded: u8,
@@ -59,15 +87,10 @@ pub struct FlatJoint {
     /// Normal and shear stiffness per area (Pa/m).
     pub kn: f64,
     pub ks: f64,
-    pub thickness: f64,
     /// Interface half-length (m).
     pub rb: f64,
     pub u0: f64,
     pub theta0: f64,
-    pub tensile: f64,
-    pub cohesion: f64,
-    pub tan_phi: f64,
-    pub mu: f64,
 }
 
 /// `(integral of u(s) ds, integral of u(s)*s ds)` for `u(s) = u + th*s` over `[a, b]`.
@@ -102,6 +125,7 @@ fn integrate_compressive(u: f64, th: f64, a: f64, b: f64) -> (f64, f64) {
 
 impl FlatJoint {
     pub fn install(
+        materials: &mut Materials,
         p: &FlatJointParams,
         ri: f64,
         rj: f64,
@@ -112,19 +136,15 @@ impl FlatJoint {
         let n = p.elements.clamp(1, MAX_ELEMENTS as u8);
         let kn = p.emod / (ri + rj);
         FlatJoint {
+            material: FlatJointMaterial::id(materials, p, thickness),
             elements: n,
             bonded: ((1u16 << n) - 1) as u8,
             fs: [0.0; MAX_ELEMENTS],
             kn,
             ks: kn / p.kratio,
-            thickness,
             rb: p.radius_mult * ri.min(rj),
             u0: overlap0,
             theta0: theta_rel0,
-            tensile: p.tensile,
-            cohesion: p.cohesion,
-            tan_phi: p.friction_angle.tan(),
-            mu: p.friction,
         }
     }
 
@@ -142,12 +162,19 @@ impl FlatJoint {
     }
 
     #[inline(always)]
-    pub fn force(&mut self, k: &Kinematics, breaks: &mut BreakList) -> (ContactForce, bool) {
+    pub fn force(
+        &mut self,
+        k: &Kinematics,
+        mat: &FlatJointMaterial,
+        breaks: &mut BreakList,
+    ) -> (ContactForce, bool) {
+        let p = &mat.params;
+        let (tensile, cohesion, mu, tan_phi) = (p.tensile, p.cohesion, p.friction, mat.tan_phi);
         let u = k.overlap - self.u0;
         let th = k.theta_rel - self.theta0;
         let le = self.element_length();
-        let ae = le * self.thickness;
-        let kt = self.kn * self.thickness;
+        let ae = le * mat.thickness;
+        let kt = self.kn * mat.thickness;
         let ks_ae = self.ks * ae;
         let (mut fn_tot, mut fs_tot, mut m_tot) = (0.0, 0.0, 0.0);
         let mut active = false;
@@ -162,9 +189,9 @@ impl FlatJoint {
                 f *= kt;
                 m *= kt;
                 let sigma = -f / ae;
-                let mode = if sigma >= self.tensile {
+                let mode = if sigma >= tensile {
                     Some(BreakMode::Tensile)
-                } else if fs.abs() >= self.cohesion * ae + f * self.tan_phi {
+                } else if fs.abs() >= cohesion * ae + f * tan_phi {
                     Some(BreakMode::Shear)
                 } else {
                     None
@@ -178,11 +205,7 @@ impl FlatJoint {
                 (f, m) = integrate_compressive(u, th, a, b);
                 f *= kt;
                 m *= kt;
-                fs = if f > 0.0 {
-                    coulomb_cap(fs, f, self.mu)
-                } else {
-                    0.0
-                };
+                fs = if f > 0.0 { coulomb_cap(fs, f, mu) } else { 0.0 };
                 active |= f > 0.0;
             } else {
                 active = true;
@@ -199,9 +222,9 @@ impl FlatJoint {
         )
     }
 
-    pub fn stiffness(&self) -> Stiffness {
-        let area = 2.0 * self.rb * self.thickness;
-        let inertia = 2.0 / 3.0 * self.rb.powi(3) * self.thickness;
+    pub fn stiffness(&self, m: &FlatJointMaterial) -> Stiffness {
+        let area = 2.0 * self.rb * m.thickness;
+        let inertia = 2.0 / 3.0 * self.rb.powi(3) * m.thickness;
         Stiffness {
             normal: self.kn * area,
             shear: self.ks * area,

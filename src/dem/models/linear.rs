@@ -7,7 +7,7 @@
 //! `Fn = kn*overlap` when overlapping, zero otherwise; shear is incremental,
 //! `Fs -= ks*d_delta_s`, capped at `mu*Fn`; the history is cleared when the discs separate.
 
-use super::{coulomb_cap, ContactForce, Kinematics, Stiffness};
+use super::{coulomb_cap, intern, ContactForce, Kinematics, MaterialId, Materials, Stiffness};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the linear model. Units: `emod` Pa, the rest dimensionless.
@@ -21,54 +21,82 @@ pub struct LinearParams {
     pub friction: f64,
 }
 
-/// State of one linear contact.
+/// What every linear contact of one material shares (an entry of `Materials::linear`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearMaterial {
+    pub params: LinearParams,
+}
+
+impl LinearMaterial {
+    /// The entry for `p` in `materials`, added if new.
+    pub fn id(materials: &mut Materials, p: &LinearParams) -> MaterialId {
+        intern(&mut materials.linear, LinearMaterial { params: *p })
+    }
+}
+
+/// State of one linear contact: its stiffnesses (they depend on the radii) and shear force.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Linear {
+    /// Index into `Materials::linear`.
+    pub material: MaterialId,
     /// Normal stiffness (N/m).
     pub kn: f64,
     /// Shear stiffness (N/m).
     pub ks: f64,
-    pub mu: f64,
     /// Shear force (N), along the contact tangent.
     pub fs: f64,
-    /// Reference overlap (m): the contact pushes only beyond it (PFC's reference gap with the
-    /// opposite sign). 0 for contacts that form during a run; bonding sets it to the overlap
-    /// at installation so that bonded specimens start stress free.
-    pub u_ref: f64,
+}
+
+/// Normal stiffness `E* A / L` with `A = 2*min(R1,R2)*t`, `L = R1+R2` (N/m).
+pub fn normal_stiffness(p: &LinearParams, ri: f64, rj: f64, thickness: f64) -> f64 {
+    let area = 2.0 * ri.min(rj) * thickness;
+    p.emod * area / (ri + rj)
+}
+
+/// The linear spring shared by the linear model and the parallel bond's linear part: updates
+/// the shear force `fs` for a normal closure `u` (overlap beyond the reference, m) and returns
+/// (normal, shear) force; zero, with the history cleared, when `u <= 0`.
+#[inline(always)]
+pub fn spring(kn: f64, ks: f64, mu: f64, fs: &mut f64, u: f64, dus: f64) -> (f64, f64) {
+    if u <= 0.0 {
+        *fs = 0.0;
+        return (0.0, 0.0);
+    }
+    let fnormal = kn * u;
+    *fs = coulomb_cap(*fs - ks * dus, fnormal, mu);
+    (fnormal, *fs)
 }
 
 impl Linear {
-    pub fn new(p: &LinearParams, ri: f64, rj: f64, thickness: f64) -> Self {
-        let area = 2.0 * ri.min(rj) * thickness;
-        let kn = p.emod * area / (ri + rj);
+    pub fn new(
+        materials: &mut Materials,
+        p: &LinearParams,
+        ri: f64,
+        rj: f64,
+        thickness: f64,
+    ) -> Self {
+        let kn = normal_stiffness(p, ri, rj, thickness);
         Linear {
+            material: LinearMaterial::id(materials, p),
             kn,
             ks: kn / p.kratio,
-            mu: p.friction,
             fs: 0.0,
-            u_ref: 0.0,
         }
     }
 
-    /// Updates the shear history and returns (normal, shear) force; zero when apart.
     #[inline(always)]
-    pub fn update(&mut self, overlap: f64, dus: f64) -> (f64, f64) {
-        let u = overlap - self.u_ref;
-        if u <= 0.0 {
-            self.fs = 0.0;
-            return (0.0, 0.0);
-        }
-        let fnormal = self.kn * u;
-        self.fs = coulomb_cap(self.fs - self.ks * dus, fnormal, self.mu);
-        (fnormal, self.fs)
-    }
-
-    #[inline(always)]
-    pub fn force(&mut self, k: &Kinematics) -> (ContactForce, bool) {
-        let (fnormal, fs) = self.update(k.overlap, k.dus);
+    pub fn force(&mut self, k: &Kinematics, m: &LinearMaterial) -> (ContactForce, bool) {
+        let (fnormal, fs) = spring(
+            self.kn,
+            self.ks,
+            m.params.friction,
+            &mut self.fs,
+            k.overlap,
+            k.dus,
+        );
         (
             ContactForce::from_normal_shear(k, fnormal, fs, 0.0),
-            k.overlap > self.u_ref,
+            k.overlap > 0.0,
         )
     }
 

@@ -13,12 +13,39 @@ pub mod linear;
 pub mod parallel_bond;
 pub mod smooth_joint;
 
-pub use flat_joint::{FlatJoint, FlatJointParams, MAX_ELEMENTS};
-pub use linear::{Linear, LinearParams};
-pub use parallel_bond::{ParallelBond, ParallelBondParams};
-pub use smooth_joint::{JointPlanes, SmoothJoint, SmoothJointParams};
+pub use flat_joint::{FlatJoint, FlatJointMaterial, FlatJointParams, MAX_ELEMENTS};
+pub use linear::{Linear, LinearMaterial, LinearParams};
+pub use parallel_bond::{ParallelBond, ParallelBondMaterial, ParallelBondParams};
+pub use smooth_joint::{JointPlanes, SmoothJoint, SmoothJointMaterial, SmoothJointParams};
 
 use serde::{Deserialize, Serialize};
+
+/// Index of a material in one of the tables of `Materials`.
+pub type MaterialId = u16;
+
+/// The constants that every contact of one material shares (parameters and what is derived
+/// from them alone), one table per law. Contacts hold only their own state, the stiffnesses
+/// that depend on their radii and the index of their material, which keeps the contact array
+/// small enough to stay in cache. A world owns one `Materials`; laws are built against it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Materials {
+    pub linear: Vec<LinearMaterial>,
+    pub parallel_bond: Vec<ParallelBondMaterial>,
+    pub flat_joint: Vec<FlatJointMaterial>,
+    pub smooth_joint: Vec<SmoothJointMaterial>,
+}
+
+/// The index of `m` in `table`, appended if it is not there yet.
+fn intern<T: PartialEq>(table: &mut Vec<T>, m: T) -> MaterialId {
+    let k = match table.iter().position(|x| *x == m) {
+        Some(k) => k,
+        None => {
+            table.push(m);
+            table.len() - 1
+        }
+    };
+    MaterialId::try_from(k).expect("more distinct contact materials than a MaterialId holds")
+}
 
 /// Relative geometry and motion of a contact pair over the current step.
 #[derive(Clone, Copy, Debug, Default)]

@@ -14,7 +14,11 @@
 //! positive: compression raises the shear strength. A bond that breaks is removed in the same
 //! step and only the linear contact remains.
 
-use super::{BreakList, BreakMode, ContactForce, Kinematics, Linear, LinearParams, Stiffness};
+use super::linear::{normal_stiffness, spring};
+use super::{
+    intern, BreakList, BreakMode, ContactForce, Kinematics, LinearParams, MaterialId, Materials,
+    Stiffness,
+};
 use serde::{Deserialize, Serialize};
 
 /// Parallel-bond parameters (SI: Pa, rad, dimensionless).
@@ -36,31 +40,92 @@ pub struct ParallelBondParams {
     pub linear: LinearParams,
 }
 
+/// What every parallel bond of one material shares (an entry of `Materials::parallel_bond`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParallelBondMaterial {
+    pub params: ParallelBondParams,
+    /// Disc thickness t (m).
+    pub thickness: f64,
+    /// `tan(phi)`.
+    pub tan_phi: f64,
+}
+
+impl ParallelBondMaterial {
+    /// The entry for `p` at thickness `thickness` in `materials`, added if new.
+    pub fn id(materials: &mut Materials, p: &ParallelBondParams, thickness: f64) -> MaterialId {
+        let m = ParallelBondMaterial {
+            params: *p,
+            thickness,
+            tan_phi: p.friction_angle.tan(),
+        };
+        intern(&mut materials.parallel_bond, m)
+    }
+}
+
+/// State of one parallel bond. The cross-section constants are recomputed from `rb` and the
+/// material when needed (a few multiplications are cheaper than loading them from memory):
+/// `A = 2*Rb*t`, `I = (2/3)*Rb^3*t`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParallelBond {
-    pub linear: Linear,
+    /// Index into `Materials::parallel_bond`.
+    pub material: MaterialId,
     pub bonded: bool,
-    /// kb_n*A (N/m), kb_s*A (N/m), kb_n*I (N m/rad).
-    pub kn_a: f64,
-    pub ks_a: f64,
-    pub kn_i: f64,
+    /// The linear contact in parallel: normal and shear stiffness (N/m) and shear force (N).
+    /// Its reference overlap is `max(u0, 0)`: it starts stress free too (discs bonded while
+    /// overlapping after genesis would otherwise push apart with their locked-in overlap).
+    pub kn: f64,
+    pub ks: f64,
+    pub fs_linear: f64,
+    /// Bond normal and shear stiffness per area kb_n, kb_s (Pa/m).
+    pub kbn: f64,
+    pub kbs: f64,
+    /// Bond half-width Rb (m).
+    pub rb: f64,
     /// Overlap and relative rotation at installation (the stress-free state).
     pub u0: f64,
     pub theta0: f64,
     /// Bond shear force (N).
     pub fs: f64,
-    /// Strengths as forces: `sigma_c*A` and `c*A` (N), and `tan(phi)`.
-    pub tensile_force: f64,
-    pub cohesion_force: f64,
-    pub tan_phi: f64,
-    /// `Rb*A/I = 3/Rb` (1/m): converts the moment to the extra edge force.
-    pub edge_factor: f64,
+}
+
+/// The bond's cross-section terms, derived from `Rb` and the material.
+struct Section {
+    /// kb_n*A (N/m), kb_s*A (N/m), kb_n*I (N m/rad).
+    kn_a: f64,
+    ks_a: f64,
+    kn_i: f64,
+    /// Strengths as forces: `sigma_c*A` and `c*A` (N).
+    tensile_force: f64,
+    cohesion_force: f64,
+}
+
+impl ParallelBond {
+    #[inline(always)]
+    fn section(&self, m: &ParallelBondMaterial) -> Section {
+        let (rb, t) = (self.rb, m.thickness);
+        let area = 2.0 * rb * t;
+        let inertia = 2.0 / 3.0 * rb * rb * rb * t;
+        Section {
+            kn_a: self.kbn * area,
+            ks_a: self.kbs * area,
+            kn_i: self.kbn * inertia,
+            tensile_force: m.params.tensile * area,
+            cohesion_force: m.params.cohesion * area,
+        }
+    }
+
+    /// The linear part's reference overlap.
+    #[inline(always)]
+    pub fn u_ref(&self) -> f64 {
+        self.u0.max(0.0)
+    }
 }
 
 impl ParallelBond {
     /// Installs a bond between discs of radii `ri`, `rj` whose current overlap is `overlap0` and
     /// relative rotation `theta_rel0`; the bond is stress free in that state.
     pub fn install(
+        materials: &mut Materials,
         p: &ParallelBondParams,
         ri: f64,
         rj: f64,
@@ -68,45 +133,50 @@ impl ParallelBond {
         overlap0: f64,
         theta_rel0: f64,
     ) -> Self {
-        let rb = p.radius_mult * ri.min(rj);
-        let area = 2.0 * rb * thickness;
-        let inertia = 2.0 / 3.0 * rb * rb * rb * thickness;
         let kbn = p.emod / (ri + rj);
-        let kbs = kbn / p.kratio;
-        let mut linear = Linear::new(&p.linear, ri, rj, thickness);
-        // The linear part starts stress free too (discs bonded while overlapping after genesis
-        // would otherwise push apart with their locked-in overlap).
-        linear.u_ref = overlap0.max(0.0);
+        let kn = normal_stiffness(&p.linear, ri, rj, thickness);
         ParallelBond {
-            linear,
+            material: ParallelBondMaterial::id(materials, p, thickness),
             bonded: true,
-            kn_a: kbn * area,
-            ks_a: kbs * area,
-            kn_i: kbn * inertia,
+            kn,
+            ks: kn / p.linear.kratio,
+            fs_linear: 0.0,
+            kbn,
+            kbs: kbn / p.kratio,
+            rb: p.radius_mult * ri.min(rj),
             u0: overlap0,
             theta0: theta_rel0,
             fs: 0.0,
-            tensile_force: p.tensile * area,
-            cohesion_force: p.cohesion * area,
-            tan_phi: p.friction_angle.tan(),
-            edge_factor: 3.0 / rb,
         }
     }
 
     #[inline(always)]
-    pub fn force(&mut self, k: &Kinematics, breaks: &mut BreakList) -> (ContactForce, bool) {
-        let (mut fnormal, mut fshear) = self.linear.update(k.overlap, k.dus);
+    pub fn force(
+        &mut self,
+        k: &Kinematics,
+        m: &ParallelBondMaterial,
+        breaks: &mut BreakList,
+    ) -> (ContactForce, bool) {
+        let u_ref = self.u_ref();
+        let (mut fnormal, mut fshear) = spring(
+            self.kn,
+            self.ks,
+            m.params.linear.friction,
+            &mut self.fs_linear,
+            k.overlap - u_ref,
+            k.dus,
+        );
         let mut couple = 0.0;
         if self.bonded {
-            let fnb = self.kn_a * (k.overlap - self.u0);
-            let fsb = self.fs - self.ks_a * k.dus;
-            let mb = -self.kn_i * (k.theta_rel - self.theta0);
-            // The stress criteria multiplied through by A (I = (2/3)*Rb^3*t, so Rb*A/I = 3/Rb):
-            // no division in the loop.
-            if -fnb + mb.abs() * self.edge_factor >= self.tensile_force {
+            let s = self.section(m);
+            let fnb = s.kn_a * (k.overlap - self.u0);
+            let fsb = self.fs - s.ks_a * k.dus;
+            let mb = -s.kn_i * (k.theta_rel - self.theta0);
+            // The stress criteria multiplied through by A (I = (2/3)*Rb^3*t, so Rb*A/I = 3/Rb).
+            if -fnb + mb.abs() * (3.0 / self.rb) >= s.tensile_force {
                 self.bonded = false;
                 breaks.push(BreakMode::Tensile, 0);
-            } else if fsb.abs() >= self.cohesion_force + fnb * self.tan_phi {
+            } else if fsb.abs() >= s.cohesion_force + fnb * m.tan_phi {
                 self.bonded = false;
                 breaks.push(BreakMode::Shear, 0);
             }
@@ -121,16 +191,22 @@ impl ParallelBond {
         }
         (
             ContactForce::from_normal_shear(k, fnormal, fshear, couple),
-            self.bonded || k.overlap > self.linear.u_ref,
+            self.bonded || k.overlap > u_ref,
         )
     }
 
-    pub fn stiffness(&self) -> Stiffness {
-        let mut s = self.linear.stiffness();
+    pub fn stiffness(&self, m: &ParallelBondMaterial) -> Stiffness {
+        let mut s = Stiffness {
+            normal: self.kn,
+            shear: self.ks,
+            bending: 0.0,
+            frame: None,
+        };
         if self.bonded {
-            s.normal += self.kn_a;
-            s.shear += self.ks_a;
-            s.bending += self.kn_i;
+            let b = self.section(m);
+            s.normal += b.kn_a;
+            s.shear += b.ks_a;
+            s.bending += b.kn_i;
         }
         s
     }

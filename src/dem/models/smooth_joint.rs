@@ -16,7 +16,9 @@
 //! No moment is transmitted across the joint (the force still has a lever arm about the centres).
 //! Particles therefore slide along the plane instead of riding over each other's bumps.
 
-use super::{BreakList, BreakMode, ContactForce, Kinematics, Stiffness};
+use super::{
+    intern, BreakList, BreakMode, ContactForce, Kinematics, MaterialId, Materials, Stiffness,
+};
 use serde::{Deserialize, Serialize};
 
 /// Smooth-joint parameters (SI: Pa/m for stiffness, Pa, rad).
@@ -74,8 +76,33 @@ impl JointPlanes {
     }
 }
 
+/// What every smooth joint of one material shares (an entry of `Materials::smooth_joint`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothJointMaterial {
+    pub params: SmoothJointParams,
+    /// `tan(phi_b)` and `tan(psi)`.
+    pub tan_phi: f64,
+    pub tan_psi: f64,
+}
+
+impl SmoothJointMaterial {
+    /// The entry for `p` in `materials`, added if new.
+    pub fn id(materials: &mut Materials, p: &SmoothJointParams) -> MaterialId {
+        let m = SmoothJointMaterial {
+            params: *p,
+            tan_phi: p.friction_angle.tan(),
+            tan_psi: p.dilation.tan(),
+        };
+        intern(&mut materials.smooth_joint, m)
+    }
+}
+
+/// State of one smooth joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmoothJoint {
+    /// Index into `Materials::smooth_joint`.
+    pub material: MaterialId,
+    pub bonded: bool,
     /// Joint normal, oriented from i's side to j's side.
     pub nx: f64,
     pub ny: f64,
@@ -88,12 +115,6 @@ pub struct SmoothJoint {
     pub udil: f64,
     /// Shear force along the joint tangent (N).
     pub fs: f64,
-    pub bonded: bool,
-    pub tensile: f64,
-    pub cohesion: f64,
-    pub tan_phi: f64,
-    pub mu: f64,
-    pub tan_psi: f64,
 }
 
 impl SmoothJoint {
@@ -102,6 +123,7 @@ impl SmoothJoint {
     /// stress free). The normal is flipped to point from i's side to j's side.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
+        materials: &mut Materials,
         p: &SmoothJointParams,
         ri: f64,
         rj: f64,
@@ -118,6 +140,8 @@ impl SmoothJoint {
         };
         let area = 2.0 * p.radius_mult * ri.min(rj) * thickness;
         SmoothJoint {
+            material: SmoothJointMaterial::id(materials, p),
+            bonded,
             nx: s * plane_normal[0],
             ny: s * plane_normal[1],
             kn_a: p.kn * area,
@@ -126,12 +150,6 @@ impl SmoothJoint {
             un: un0,
             udil: 0.0,
             fs: 0.0,
-            bonded,
-            tensile: p.tensile,
-            cohesion: p.cohesion,
-            tan_phi: p.friction_angle.tan(),
-            mu: p.friction,
-            tan_psi: p.dilation.tan(),
         }
     }
 
@@ -142,7 +160,13 @@ impl SmoothJoint {
     }
 
     #[inline(always)]
-    pub fn force(&mut self, k: &Kinematics, breaks: &mut BreakList) -> (ContactForce, bool) {
+    pub fn force(
+        &mut self,
+        k: &Kinematics,
+        m: &SmoothJointMaterial,
+        breaks: &mut BreakList,
+    ) -> (ContactForce, bool) {
+        let p = &m.params;
         let (tx, ty) = (-self.ny, self.nx);
         self.un -= k.dux * self.nx + k.duy * self.ny;
         let dus = k.dux * tx + k.duy * ty;
@@ -150,10 +174,10 @@ impl SmoothJoint {
         let mut fnormal = 0.0;
         if self.bonded {
             fnormal = self.kn_a * self.un;
-            if -fnormal >= self.tensile * self.area {
+            if -fnormal >= p.tensile * self.area {
                 self.bonded = false;
                 breaks.push(BreakMode::Tensile, 0);
-            } else if fs.abs() >= self.cohesion * self.area + fnormal * self.tan_phi {
+            } else if fs.abs() >= p.cohesion * self.area + fnormal * m.tan_phi {
                 self.bonded = false;
                 breaks.push(BreakMode::Shear, 0);
             }
@@ -167,11 +191,11 @@ impl SmoothJoint {
                 fs = 0.0;
                 active = false;
             } else {
-                let cap = self.mu * fnormal;
+                let cap = p.friction * fnormal;
                 if fs.abs() > cap {
                     let excess = fs.abs() - cap;
                     fs = cap * fs.signum();
-                    self.udil += excess / self.ks_a * self.tan_psi;
+                    self.udil += excess / self.ks_a * m.tan_psi;
                     fnormal = self.kn_a * (self.un + self.udil).max(0.0);
                 }
                 active = true;
