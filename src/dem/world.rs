@@ -123,6 +123,11 @@ pub struct World {
 /// Contacts per parallel work unit (also the unit of the force-sum reduction).
 const CHUNK: usize = 2048;
 
+/// Contacts whose kinematics are computed together before their laws are evaluated: the
+/// square roots and divisions of a batch overlap instead of each waiting for the previous
+/// contact's law.
+const BATCH: usize = 16;
+
 /// Read-only views of the particle arrays, all of one length, so that one range check per
 /// contact covers every access.
 struct View<'a> {
@@ -181,6 +186,14 @@ impl<'a> View<'a> {
             duy,
             dus: dux * tx + duy * ty,
             theta_rel: self.theta[j] - self.theta[i],
+        }
+    }
+
+    /// Kinematics of each contact of `batch` (at most `BATCH` of them) into `out`.
+    #[inline(always)]
+    fn kinematics_batch(&self, batch: &[Contact], dt: f64, out: &mut [Kinematics; BATCH]) {
+        for (c, k) in batch.iter().zip(out.iter_mut()) {
+            *k = self.kinematics(c.i as usize, c.j as usize, dt);
         }
     }
 }
@@ -457,29 +470,30 @@ impl World {
             let (fx, fy, mz) = (&mut fx[..n], &mut fy[..n], &mut mz[..n]);
             let breaks = &mut self.breaks;
             let materials = &self.materials;
-            let mut chunk_sum = 0.0;
-            let last = self.contacts.len().saturating_sub(1);
-            for (idx, c) in self.contacts.iter_mut().enumerate() {
-                let (i, j) = (c.i as usize, c.j as usize);
-                let k = view.kinematics(i, j, dt);
-                let mut brk = BreakList::default();
-                let (f, act) = c.law.force(&k, materials, &mut brk);
-                active += act as usize;
+            let mut kin = [Kinematics::default(); BATCH];
+            for chunk in self.contacts.chunks_mut(CHUNK) {
                 // Summed per chunk exactly as the parallel path does, for identical bits.
-                chunk_sum += f.fx.abs() + f.fy.abs();
-                if idx % CHUNK == CHUNK - 1 || idx == last {
-                    fsum += chunk_sum;
-                    chunk_sum = 0.0;
+                let mut chunk_sum = 0.0;
+                for batch in chunk.chunks_mut(BATCH) {
+                    view.kinematics_batch(batch, dt, &mut kin);
+                    for (c, k) in batch.iter_mut().zip(&kin) {
+                        let (i, j) = (c.i as usize, c.j as usize);
+                        let mut brk = BreakList::default();
+                        let (f, act) = c.law.force(k, materials, &mut brk);
+                        active += act as usize;
+                        chunk_sum += f.fx.abs() + f.fy.abs();
+                        fx[j] += f.fx;
+                        fy[j] += f.fy;
+                        fx[i] -= f.fx;
+                        fy[i] -= f.fy;
+                        mz[i] += f.mi;
+                        mz[j] += f.mj;
+                        if !brk.is_empty() {
+                            record(breaks, &brk, c, &view, k, step);
+                        }
+                    }
                 }
-                fx[j] += f.fx;
-                fy[j] += f.fy;
-                fx[i] -= f.fx;
-                fy[i] -= f.fy;
-                mz[i] += f.mi;
-                mz[j] += f.mj;
-                if !brk.is_empty() {
-                    record(breaks, &brk, c, &view, &k, step);
-                }
+                fsum += chunk_sum;
             }
         } else {
             self.slots
@@ -494,15 +508,18 @@ impl World {
                     let mut local = Vec::new();
                     let mut act = 0usize;
                     let mut fs = 0.0;
-                    for (c, slot) in cs.iter_mut().zip(slots.iter_mut()) {
-                        let k = view.kinematics(c.i as usize, c.j as usize, dt);
-                        let mut brk = BreakList::default();
-                        let (f, a) = c.law.force(&k, materials, &mut brk);
-                        act += a as usize;
-                        fs += f.fx.abs() + f.fy.abs();
-                        *slot = f;
-                        if !brk.is_empty() {
-                            record(&mut local, &brk, c, &view, &k, step);
+                    let mut kin = [Kinematics::default(); BATCH];
+                    for (batch, slots) in cs.chunks_mut(BATCH).zip(slots.chunks_mut(BATCH)) {
+                        view.kinematics_batch(batch, dt, &mut kin);
+                        for ((c, slot), k) in batch.iter_mut().zip(slots).zip(&kin) {
+                            let mut brk = BreakList::default();
+                            let (f, a) = c.law.force(k, materials, &mut brk);
+                            act += a as usize;
+                            fs += f.fx.abs() + f.fy.abs();
+                            *slot = f;
+                            if !brk.is_empty() {
+                                record(&mut local, &brk, c, &view, k, step);
+                            }
                         }
                     }
                     (act, fs, local)
