@@ -62,6 +62,12 @@ pub struct RawSpecimen {
     pub radius_ratio: f64,
     pub porosity: f64,
     pub isotropic_stress_mpa: f64,
+    /// Contact modulus of the unbonded packing during genesis. Genesis is geometric (the bonds
+    /// are installed stress free), so this only sets how the packing settles; keeping it apart
+    /// from the matrix modulus means a calibration that changes the matrix reuses the same
+    /// packings.
+    #[serde(default = "default_genesis_emod")]
+    pub genesis_emod_gpa: f64,
     pub bond_gap_ratio: f64,
     pub density_kg_m3: f64,
     pub ucs_width_mm: f64,
@@ -71,6 +77,10 @@ pub struct RawSpecimen {
     /// Folder for cached packings, relative to the config file.
     #[serde(default = "default_cache")]
     pub cache_dir: String,
+}
+
+fn default_genesis_emod() -> f64 {
+    0.6
 }
 
 fn default_cache() -> String {
@@ -211,6 +221,7 @@ pub struct Study {
     pub radius_ratio: f64,
     pub porosity: f64,
     pub isotropic_stress: f64,
+    pub genesis_emod: f64,
     pub bond_gap_ratio: f64,
     pub density: f64,
     pub ucs_size: [f64; 2],
@@ -258,6 +269,7 @@ impl Study {
         positive("specimen.thickness_mm", s.thickness_mm)?;
         positive("specimen.rmin_mm", s.rmin_mm)?;
         positive("specimen.isotropic_stress_mpa", s.isotropic_stress_mpa)?;
+        positive("specimen.genesis_emod_gpa", s.genesis_emod_gpa)?;
         positive("specimen.density_kg_m3", s.density_kg_m3)?;
         positive("specimen.bond_gap_ratio", s.bond_gap_ratio)?;
         for (f, v) in [
@@ -348,6 +360,7 @@ impl Study {
             radius_ratio: s.radius_ratio,
             porosity: s.porosity,
             isotropic_stress: s.isotropic_stress_mpa * 1e6,
+            genesis_emod: s.genesis_emod_gpa * 1e9,
             bond_gap_ratio: s.bond_gap_ratio,
             density: s.density_kg_m3,
             ucs_size: [s.ucs_width_mm * 1e-3, s.ucs_height_mm * 1e-3],
@@ -391,7 +404,6 @@ impl Study {
 
     /// Genesis parameters for a specimen of `size` (m) with its own `seed`.
     pub fn genesis(&self, size: [f64; 2], seed: u64) -> GenesisParams {
-        let (emod, _) = self.matrix_emod_kratio();
         GenesisParams {
             width: size[0],
             height: size[1],
@@ -400,7 +412,7 @@ impl Study {
             radius_ratio: self.radius_ratio,
             porosity: self.porosity,
             density: self.density,
-            emod,
+            emod: self.genesis_emod,
             kratio: 1.5,
             isotropic_stress: self.isotropic_stress,
             bond_gap_ratio: self.bond_gap_ratio,

@@ -565,6 +565,7 @@ pub fn report_input(
         micro_parameters: micro_parameters(study),
         discrepancy: Vec::new(),
         calibration: None,
+        protocols: Vec::new(),
     };
     input.discrepancy = discrepancy(study, &input, run);
     Ok(input)

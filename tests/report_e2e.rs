@@ -258,6 +258,7 @@ fn fixture_input() -> ReportInput {
             "A second paragraph, to check that several paragraphs render as such.".to_string(),
         ],
         calibration: None,
+        protocols: Vec::new(),
     }
 }
 

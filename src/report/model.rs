@@ -401,6 +401,54 @@ pub struct Calibration {
     pub iterations: Vec<CalibrationIteration>,
 }
 
+/// Whether a protocol's simulated values are predictions or were fitted to the very values
+/// they are compared with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProtocolKind {
+    /// The simulated values were not fitted to the specimens they are compared with.
+    Prediction,
+    /// Each simulated value was fitted to its own lab value (the paper's protocol): its R2
+    /// measures the fit, not predictive skill; the leave-one-out R2 measures the latter.
+    Fit,
+}
+
+/// Leave-one-out predictions of a protocol: each specimen predicted from a calibration that
+/// did not see it. Aligned with the protocol's rows (`ucs_sim_mpa[i]` belongs to `ucs[i]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Loo {
+    /// How the left-out predictions were made, in words.
+    pub method: String,
+    /// Left-out prediction of each UCS row, MPa.
+    pub ucs_sim_mpa: Vec<f64>,
+    /// Left-out prediction of each point-load row, kN.
+    pub pl_sim_kn: Vec<f64>,
+    /// Statistics of the left-out predictions against the lab.
+    pub stats: StudyStats,
+}
+
+/// One way of producing simulated twins of the lab specimens (the paper's parameters as
+/// published, a rock-level calibration, a per-specimen fit), with its Tables 7-8 rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Protocol {
+    /// Short key for files and anchors: `published`, `rock`, `specimen`.
+    pub key: String,
+    /// Human title.
+    pub title: String,
+    /// Prediction or fit.
+    pub kind: ProtocolKind,
+    /// What was done, in words.
+    pub description: String,
+    /// UCS specimens under this protocol.
+    pub ucs: Vec<UcsRow>,
+    /// Point-load specimens under this protocol.
+    pub point_load: Vec<PlRow>,
+    /// Agreement statistics of the rows.
+    pub stats: StudyStats,
+    /// Leave-one-out predictions, when the protocol was calibrated.
+    pub loo: Option<Loo>,
+}
+
 /// Everything the report shows. Filled by the pipeline; the report shows these numbers and
 /// only what follows from them (differences, ratios, fit lines), never numbers of its own.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -429,6 +477,10 @@ pub struct ReportInput {
     pub discrepancy: Vec<String>,
     /// The calibration, when one was run.
     pub calibration: Option<Calibration>,
+    /// Every protocol the run computed, in order. When present, the first is the primary one
+    /// and its rows and statistics are `ucs`, `point_load` and `stats` above.
+    #[serde(default)]
+    pub protocols: Vec<Protocol>,
 }
 
 /// Relative closeness for consistency checks of derived numbers.

@@ -170,6 +170,7 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
                 .to_string(),
         ],
         calibration,
+        protocols: Vec::new(),
     }
 }
 
