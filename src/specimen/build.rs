@@ -10,7 +10,7 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// Bump when genesis changes what it produces, so that old cache entries are not reused.
-pub const GENESIS_VERSION: u32 = 3;
+pub const GENESIS_VERSION: u32 = 4;
 
 /// What was built and how it came out.
 #[derive(Clone, Debug, Serialize, Deserialize)]

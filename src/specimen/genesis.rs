@@ -196,6 +196,7 @@ pub fn pack(g: &GenesisParams, sim: SimParams) -> Result<(World, GenesisReport),
     w.scale_radii((solid / solid_now).sqrt().clamp(1.0, 1.005));
     w.invalidate();
     w.compute_forces();
+    flush_with_vessel(&mut w, wd, ht);
     morton_sort(&mut w);
     w.rebuild();
     calm(&mut w);
@@ -362,6 +363,23 @@ fn solid_area(w: &World) -> f64 {
 }
 
 /// Sets every velocity to zero (the packing is a static state).
+/// Moves every disc that overlaps a vessel wall inward until it just touches it. The discs
+/// pressed into the walls would otherwise protrude from the specimen's faces by their wall
+/// overlaps (tens of micrometres after the stress installation), so that a platen placed on
+/// the outermost disc first loads a few protruding discs and crushes them: the specimen's
+/// ends would be rough at the scale of its elastic closure. Flush faces are the DEM
+/// counterpart of ground, parallel specimen ends. Geometric only: the bonds installed
+/// afterwards are stress free, so the larger neighbour overlaps this makes carry no force.
+pub fn flush_with_vessel(w: &mut World, width: f64, height: f64) {
+    let p = &mut w.particles;
+    for q in 0..p.len() {
+        let r = p.radius[q];
+        p.x[q] = p.x[q].clamp(r, width - r);
+        p.y[q] = p.y[q].clamp(r, height - r);
+    }
+    w.invalidate();
+}
+
 pub fn calm(w: &mut World) {
     let p = &mut w.particles;
     for q in 0..p.len() {
