@@ -5,8 +5,9 @@
 //! = platen closure / H0. The test runs past the peak until the stress has dropped below
 //! `stop_drop * peak` (or `max_strain` is reached). Young's modulus is the tangent modulus at
 //! 50% of the peak (least-squares slope of the loading branch between 40% and 60% of the peak),
-//! the ISRM suggested method's "tangent at 50%" definition; the secant modulus at 50% is
-//! reported too.
+//! the ISRM suggested method's "tangent at 50%" definition, with the axial strain of a virtual
+//! gauge over the central half of the specimen (see `Gauge`); the secant modulus at 50% and
+//! the tangent modulus against the platen strain are reported too.
 //!
 //! Loading is continuous, or stepped: the platens move for `record_every` steps, stop, and the
 //! specimen cycles to equilibrium before the point is recorded, so that the curve is a
@@ -30,6 +31,8 @@ pub struct UcsParams {
     pub record_every: u64,
     /// Stop once past the peak and below this fraction of it.
     pub stop_drop: f64,
+    /// ... once the strain (closure) is at least (1 + this) times that at the peak.
+    pub post_peak_margin: f64,
     /// Stop at this axial strain regardless.
     pub max_strain: f64,
     /// Platen contact modulus (Pa) and friction coefficient.
@@ -47,12 +50,19 @@ pub struct UcsParams {
 pub struct UcsResult {
     pub ucs: f64,
     pub strain_at_peak: f64,
-    /// Tangent modulus at 50% of peak (Pa).
+    /// Tangent modulus at 50% of peak (Pa), against the gauge strain.
     pub e_tangent: f64,
-    /// Secant modulus at 50% of peak (Pa).
+    /// Secant modulus at 50% of peak (Pa), against the gauge strain.
     pub e_secant: f64,
-    /// (axial strain, axial stress Pa) samples.
+    /// Tangent modulus at 50% of peak against the platen strain (Pa): includes the seating of
+    /// the platens on the rough ends and any end damage, as a machine-stroke measurement does.
+    #[serde(default)]
+    pub e_tangent_platen: f64,
+    /// (axial strain from platen closure, axial stress Pa) samples.
     pub curve: Vec<[f64; 2]>,
+    /// Axial strain of the central half of the specimen (the gauge) at every curve sample.
+    #[serde(default)]
+    pub gauge_strain: Vec<f64>,
     pub cracks: CrackCounts,
     pub cracks_at_peak: CrackCounts,
     pub steps: u64,
@@ -97,6 +107,7 @@ pub fn run_ucs(
     let top = w.add_wall(plane(y1, -1.0));
     let breaks0 = w.breaks.len();
     let area = width * w.thickness;
+    let gauge = Gauge::new(&w, y0, height);
     let drive = Drive {
         speed: p.platen_speed,
         ramp_steps: p.ramp_steps,
@@ -104,6 +115,7 @@ pub fn run_ucs(
         equilibrium_ratio: p.equilibrium_ratio,
         max_relax_steps: p.max_relax_steps,
         stop_drop: p.stop_drop,
+        post_peak_margin: p.post_peak_margin,
         max_x: p.max_strain,
         max_reason: "max strain",
     };
@@ -114,17 +126,27 @@ pub fn run_ucs(
         &drive,
         |closure| closure / height,
         |force| force / area,
+        |w| gauge.length(w),
         progress,
     )?;
     let (curve, peak, peak_strain, peak_idx) = (d.curve, d.peak, d.peak_x, d.peak_idx);
-    let (e_tangent, e_secant) = moduli(&curve[..=peak_idx], peak);
+    let gauge_strain: Vec<f64> = d.gauge.iter().map(|l| (d.gauge[0] - l) / d.gauge[0]).collect();
+    let gauge_curve: Vec<[f64; 2]> = gauge_strain
+        .iter()
+        .zip(&curve)
+        .map(|(e, c)| [*e, c[1]])
+        .collect();
+    let (e_tangent, e_secant) = moduli(&gauge_curve[..=peak_idx], peak);
+    let (e_platen, _) = moduli(&curve[..=peak_idx], peak);
     let dt = w.dt();
     let result = UcsResult {
         ucs: peak,
         strain_at_peak: peak_strain,
         e_tangent,
         e_secant,
+        e_tangent_platen: e_platen,
         curve,
+        gauge_strain,
         cracks: CrackCounts::from_breaks(&w.breaks[breaks0..]),
         cracks_at_peak: d.cracks_at_peak,
         steps: d.steps,
@@ -135,6 +157,40 @@ pub fn run_ucs(
         strain_per_step: p.platen_speed * dt / height,
     };
     Ok((result, w))
+}
+
+/// A virtual axial strain gauge: the mean height of the discs in a band at 25% of the height
+/// and of those in a band at 75%, so the gauge spans the central half of the specimen, away
+/// from the platens (as strain gauges or LVDTs on the specimen do in the lab; ISRM suggests
+/// measuring the axial strain on the specimen).
+struct Gauge {
+    bottom: Vec<usize>,
+    top: Vec<usize>,
+}
+
+impl Gauge {
+    fn new(w: &World, y0: f64, height: f64) -> Gauge {
+        let band = |lo: f64, hi: f64| -> Vec<usize> {
+            (0..w.particles.len())
+                .filter(|&q| {
+                    let y = w.particles.y[q];
+                    y >= y0 + lo * height && y <= y0 + hi * height
+                })
+                .collect()
+        };
+        Gauge {
+            bottom: band(0.2, 0.3),
+            top: band(0.7, 0.8),
+        }
+    }
+
+    /// Current gauge length (m).
+    fn length(&self, w: &World) -> f64 {
+        let mean = |set: &[usize]| {
+            set.iter().map(|&q| w.particles.y[q]).sum::<f64>() / set.len().max(1) as f64
+        };
+        mean(&self.top) - mean(&self.bottom)
+    }
 }
 
 /// (tangent, secant) modulus at 50% of `peak` from the loading branch `curve` (which ends at
