@@ -18,8 +18,10 @@ pub(crate) struct Drive {
     pub record_every: u64,
     pub equilibrium_ratio: Option<f64>,
     pub max_relax_steps: u64,
-    /// Stop once past the peak and below this fraction of it.
+    /// Stop once past the peak and below this fraction of it...
     pub stop_drop: f64,
+    /// ...at a strain (closure) at least `1 + post_peak_margin` times that at the peak.
+    pub post_peak_margin: f64,
     /// Stop when the recorded abscissa reaches this.
     pub max_x: f64,
     /// The names of the two ways to stop, for the result.
@@ -27,9 +29,10 @@ pub(crate) struct Drive {
 }
 
 /// What driving recorded: (x, y) points starting at the origin, with x = `x_of(closure)` and
-/// y = `y_of(mean wall force)`.
+/// y = `y_of(mean wall force)`, and a gauge reading `gauge(world)` at every point.
 pub(crate) struct Driven {
     pub curve: Vec<[f64; 2]>,
+    pub gauge: Vec<f64>,
     pub peak: f64,
     pub peak_x: f64,
     pub peak_idx: usize,
@@ -41,6 +44,7 @@ pub(crate) struct Driven {
 /// Drives wall `bottom` up and wall `top` down until the response has dropped past its peak
 /// (only a damaged specimen counts as past its peak: early contact noise is not a peak) or
 /// `max_x` is reached.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn drive(
     w: &mut crate::dem::World,
     bottom: usize,
@@ -48,10 +52,12 @@ pub(crate) fn drive(
     d: &Drive,
     x_of: impl Fn(f64) -> f64,
     y_of: impl Fn(f64) -> f64,
+    gauge: impl Fn(&crate::dem::World) -> f64,
     mut progress: impl FnMut(f64),
 ) -> Result<Driven, crate::dem::SimError> {
     let breaks0 = w.breaks.len();
     let mut out = Driven {
+        gauge: vec![gauge(w)],
         curve: vec![[0.0, 0.0]],
         peak: 0.0,
         peak_x: 0.0,
@@ -81,6 +87,7 @@ pub(crate) fn drive(
         let x = x_of(closure);
         let y = y_of(0.5 * (w.walls[bottom].force[1].abs() + w.walls[top].force[1].abs()));
         out.curve.push([x, y]);
+        out.gauge.push(gauge(w));
         if y > out.peak {
             out.peak = y;
             out.peak_x = x;
@@ -88,8 +95,14 @@ pub(crate) fn drive(
             out.cracks_at_peak = CrackCounts::from_breaks(&w.breaks[breaks0..]);
         }
         progress((x / d.max_x).min(1.0));
+        // A local failure (an end zone crushing, one lamina splitting) can drop the load below
+        // `stop_drop` for a moment before the specimen as a whole carries more: the drop must
+        // last until the strain is `1 + post_peak_margin` times the strain at the peak.
         let damaged = w.breaks.len() > breaks0;
-        if damaged && x > out.peak_x && y < d.stop_drop * out.peak {
+        if damaged
+            && x > out.peak_x * (1.0 + d.post_peak_margin)
+            && y < d.stop_drop * out.peak
+        {
             out.stopped_by = "post-peak drop";
             return Ok(out);
         }

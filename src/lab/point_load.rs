@@ -27,6 +27,8 @@ pub struct PointLoadParams {
     pub record_every: u64,
     /// Stop once past the peak and below this fraction of it.
     pub stop_drop: f64,
+    /// ... once the strain (closure) is at least (1 + this) times that at the peak.
+    pub post_peak_margin: f64,
     /// Stop at this closure (m) regardless.
     pub max_closure: f64,
     pub loader_emod: f64,
@@ -106,10 +108,11 @@ pub fn run_point_load(
         equilibrium_ratio: p.equilibrium_ratio,
         max_relax_steps: p.max_relax_steps,
         stop_drop: p.stop_drop,
+        post_peak_margin: p.post_peak_margin,
         max_x: p.max_closure,
         max_reason: "max closure",
     };
-    let driven = super::drive(&mut w, bottom, top, &drive, |c| c, |f| f, progress)?;
+    let driven = super::drive(&mut w, bottom, top, &drive, |c| c, |f| f, |_| 0.0, progress)?;
     let (curve, peak, steps, stopped_by) =
         (driven.curve, driven.peak, driven.steps, driven.stopped_by);
     let d = y1 - y0;
