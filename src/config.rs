@@ -45,6 +45,9 @@ pub struct RawConfig {
     pub engine: RawEngine,
     #[serde(default)]
     pub report: RawReport,
+    /// Calibration settings; absent = off.
+    #[serde(default)]
+    pub calibration: Option<crate::calibrate::RawCalibration>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -140,6 +143,9 @@ pub struct RawUcs {
     pub ramp_steps: u64,
     pub record_every: u64,
     pub stop_drop: f64,
+    /// The drop must hold until the strain is (1 + this) times the strain at the peak.
+    #[serde(default = "default_margin")]
+    pub post_peak_margin: f64,
     pub max_strain: f64,
     #[serde(default)]
     pub platen_friction: f64,
@@ -149,6 +155,10 @@ pub struct RawUcs {
     pub equilibrium_ratio: Option<f64>,
     #[serde(default = "default_relax")]
     pub max_relax_steps: u64,
+}
+
+fn default_margin() -> f64 {
+    0.25
 }
 
 fn default_relax() -> u64 {
@@ -164,6 +174,8 @@ pub struct RawPointLoad {
     pub ramp_steps: u64,
     pub record_every: u64,
     pub stop_drop: f64,
+    #[serde(default = "default_margin")]
+    pub post_peak_margin: f64,
     pub max_closure_mm: f64,
     #[serde(default)]
     pub loader_friction: f64,
@@ -373,6 +385,7 @@ impl Study {
                 ramp_steps: u.ramp_steps,
                 record_every: u.record_every,
                 stop_drop: u.stop_drop,
+                post_peak_margin: u.post_peak_margin,
                 max_strain: u.max_strain,
                 platen_emod: emod,
                 platen_friction: u.platen_friction,
@@ -386,6 +399,7 @@ impl Study {
                 ramp_steps: pl.ramp_steps,
                 record_every: pl.record_every,
                 stop_drop: pl.stop_drop,
+                post_peak_margin: pl.post_peak_margin,
                 max_closure: pl.max_closure_mm * 1e-3,
                 loader_emod: emod,
                 loader_friction: pl.loader_friction,

@@ -5,6 +5,7 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod calibrate;
 pub mod config;
 pub mod data;
 pub mod dem;

@@ -31,6 +31,12 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Rock-level calibration of the micro-parameters to the lab's group means (settings in
+    /// the config's [calibration]); writes the calibrated parameters to calibration.file.
+    Calibrate {
+        #[arg(long, default_value = "pipeline.toml")]
+        config: PathBuf,
+    },
     /// Exit 0 if the R2 in a summary.json is at least `min_r2`, 1 if not.
     Check {
         #[arg(long, allow_negative_numbers = true)]
@@ -163,6 +169,41 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 run.resumed,
                 run.wall_s,
                 dir.join("index.html").display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Calibrate { config } => {
+            let study = Study::load(&config)?;
+            let lab = shale_dem::data::LabData::load(&study.lab_dir)?;
+            let bars = indicatif::MultiProgress::new();
+            let file = shale_dem::calibrate::run(&study, &lab, &bars)?;
+            for p in &file.record.parameters {
+                println!(
+                    "{:<26} {:>12.5} -> {:>12.5} {}",
+                    p.name, p.initial, p.calibrated, p.unit
+                );
+            }
+            for t in &file.record.targets {
+                println!(
+                    "{:<24} lab {:>9.4} sim {:>9.4} {:<4} {}",
+                    t.name,
+                    t.target,
+                    t.achieved,
+                    t.unit,
+                    if t.hit { "hit" } else { "MISSED" }
+                );
+            }
+            println!(
+                "{} simulations, {:.0} s -> {}",
+                file.provenance.simulations,
+                file.provenance.wall_s,
+                study
+                    .raw
+                    .calibration
+                    .clone()
+                    .unwrap_or_default()
+                    .file_path(&study.config_path)
+                    .display()
             );
             Ok(ExitCode::SUCCESS)
         }

@@ -1,0 +1,733 @@
+//! Rock-level calibration: one set of micro-parameters fitted to the lab's group targets
+//! (mean Young's modulus and mean UCS per orientation, mean point-load failure force per
+//! orientation), replacing the paper's trial and error by a method.
+//!
+//! The method works in log space on the chosen knobs (positive micro-parameters):
+//! 1. Evaluate the start point (the config's `[matrix]` and `[lamination]`).
+//! 2. Similarity step. A bonded packing with linear contacts is self-similar: scaling every
+//!    stiffness by k scales the moduli by k and leaves the peaks alone; scaling every strength
+//!    by s scales the peaks by s (in the quasi-static limit). So the stiffness knobs move
+//!    together by the mean log error of the moduli, the strength knobs by that of the peaks.
+//! 3. Levenberg-Marquardt on the log residuals r = ln(sim / target), Jacobian by forward
+//!    differences (one evaluation per knob, all in parallel), Broyden updates after accepted
+//!    steps, a fresh Jacobian after two rejected steps; steps capped at a factor of 2.
+//!
+//! Every evaluation runs each test in both orientations on the same `seeds` specimens (common
+//! random numbers: packing noise is the same at every point, so it cannot steer the search),
+//! all simulations of an evaluation (and of all finite-difference points) in parallel with
+//! rayon. One serial engine per simulation: the result does not depend on the thread count.
+
+use crate::config::{RawConfig, Study};
+use crate::data::{LabData, Orientation};
+use crate::report::model::{Calibration, CalibratedParameter, CalibrationIteration, CalibrationTarget};
+use crate::simulate::{simulate, TestKind};
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// A micro-parameter the calibration may move. All are positive and moved in log space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Knob {
+    /// Flat-joint effective modulus (`matrix.emod_gpa`).
+    MatrixEmod,
+    /// Smooth-joint normal stiffness (`lamination.kn_gpa_per_m`); the shear stiffness moves
+    /// with it (their ratio is kept).
+    JointKn,
+    /// Smooth-joint shear stiffness alone (`lamination.ks_gpa_per_m`).
+    JointKs,
+    /// Flat-joint tensile strength (`matrix.tensile_mpa`).
+    MatrixTensile,
+    /// Flat-joint cohesion (`matrix.cohesion_mpa`).
+    MatrixCohesion,
+    /// Smooth-joint tensile strength (`lamination.tensile_mpa`).
+    JointTensile,
+    /// Smooth-joint cohesion (`lamination.cohesion_mpa`).
+    JointCohesion,
+}
+
+impl Knob {
+    pub fn name(self) -> &'static str {
+        match self {
+            Knob::MatrixEmod => "matrix.emod_gpa",
+            Knob::JointKn => "lamination.kn_gpa_per_m",
+            Knob::JointKs => "lamination.ks_gpa_per_m",
+            Knob::MatrixTensile => "matrix.tensile_mpa",
+            Knob::MatrixCohesion => "matrix.cohesion_mpa",
+            Knob::JointTensile => "lamination.tensile_mpa",
+            Knob::JointCohesion => "lamination.cohesion_mpa",
+        }
+    }
+
+    pub fn unit(self) -> &'static str {
+        match self {
+            Knob::MatrixEmod => "GPa",
+            Knob::JointKn | Knob::JointKs => "GPa/m",
+            _ => "MPa",
+        }
+    }
+
+    fn is_stiffness(self) -> bool {
+        matches!(self, Knob::MatrixEmod | Knob::JointKn | Knob::JointKs)
+    }
+
+    pub fn get(self, raw: &RawConfig) -> f64 {
+        match self {
+            Knob::MatrixEmod => raw.matrix.emod_gpa,
+            Knob::JointKn => raw.lamination.kn_gpa_per_m,
+            Knob::JointKs => raw.lamination.ks_gpa_per_m,
+            Knob::MatrixTensile => raw.matrix.tensile_mpa,
+            Knob::MatrixCohesion => raw.matrix.cohesion_mpa,
+            Knob::JointTensile => raw.lamination.tensile_mpa,
+            Knob::JointCohesion => raw.lamination.cohesion_mpa,
+        }
+    }
+
+    pub fn set(self, raw: &mut RawConfig, v: f64) {
+        match self {
+            Knob::MatrixEmod => raw.matrix.emod_gpa = v,
+            Knob::JointKn => {
+                let ratio = raw.lamination.ks_gpa_per_m / raw.lamination.kn_gpa_per_m;
+                raw.lamination.kn_gpa_per_m = v;
+                raw.lamination.ks_gpa_per_m = v * ratio;
+            }
+            Knob::JointKs => raw.lamination.ks_gpa_per_m = v,
+            Knob::MatrixTensile => raw.matrix.tensile_mpa = v,
+            Knob::MatrixCohesion => raw.matrix.cohesion_mpa = v,
+            Knob::JointTensile => raw.lamination.tensile_mpa = v,
+            Knob::JointCohesion => raw.lamination.cohesion_mpa = v,
+        }
+    }
+}
+
+/// The knobs of the rock-level calibration: one per target.
+pub const DEFAULT_KNOBS: [Knob; 6] = [
+    Knob::MatrixEmod,
+    Knob::JointKn,
+    Knob::MatrixTensile,
+    Knob::MatrixCohesion,
+    Knob::JointTensile,
+    Knob::JointCohesion,
+];
+
+/// Scales every strength of the matrix and the joints by `s` (the specimen-level adjustment).
+pub fn scale_strengths(raw: &mut RawConfig, s: f64) {
+    for k in [
+        Knob::MatrixTensile,
+        Knob::MatrixCohesion,
+        Knob::JointTensile,
+        Knob::JointCohesion,
+    ] {
+        k.set(raw, k.get(raw) * s);
+    }
+    if let Some(a) = raw.alternate_matrix.as_mut() {
+        a.tensile_mpa *= s;
+        a.cohesion_mpa *= s;
+    }
+}
+
+/// The `[calibration]` section of `pipeline.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCalibration {
+    /// "off": run the `[matrix]`/`[lamination]` parameters only; "file": also run the
+    /// calibrated parameters in `file` (made by `calibrate`); "run": calibrate first.
+    #[serde(default = "default_mode")]
+    pub mode: String,
+    /// Where `calibrate` writes the parameters and the pipeline reads them (relative to the
+    /// config file).
+    #[serde(default = "default_file")]
+    pub file: String,
+    /// Specimens (seeds) per orientation and test in every evaluation.
+    #[serde(default = "default_seeds")]
+    pub seeds: usize,
+    #[serde(default = "default_iterations")]
+    pub max_iterations: usize,
+    /// Relative tolerance of every target.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Fixed (not fitted) matrix kn/ks of the calibrated set; omit to keep `matrix.kratio`.
+    #[serde(default)]
+    pub matrix_kratio: Option<f64>,
+    /// The knobs moved; default: the six of [`DEFAULT_KNOBS`].
+    #[serde(default)]
+    pub knobs: Option<Vec<Knob>>,
+}
+
+fn default_mode() -> String {
+    "off".into()
+}
+fn default_file() -> String {
+    "calibrated.toml".into()
+}
+fn default_seeds() -> usize {
+    2
+}
+fn default_iterations() -> usize {
+    10
+}
+fn default_tolerance() -> f64 {
+    0.05
+}
+
+impl Default for RawCalibration {
+    fn default() -> Self {
+        RawCalibration {
+            mode: default_mode(),
+            file: default_file(),
+            seeds: default_seeds(),
+            max_iterations: default_iterations(),
+            tolerance: default_tolerance(),
+            matrix_kratio: None,
+            knobs: None,
+        }
+    }
+}
+
+impl RawCalibration {
+    pub fn knobs(&self) -> Vec<Knob> {
+        self.knobs.clone().unwrap_or_else(|| DEFAULT_KNOBS.to_vec())
+    }
+
+    /// The calibrated-parameter file, relative to the config file's folder.
+    pub fn file_path(&self, config_path: &Path) -> PathBuf {
+        config_path
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join(&self.file)
+    }
+}
+
+/// The six group targets, in SI (Pa for moduli and UCS, N for point-load force).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Targets {
+    /// [E parallel, E perpendicular, UCS parallel, UCS perpendicular, PL parallel, PL perp].
+    pub values: [f64; 6],
+}
+
+pub const TARGET_NAMES: [&str; 6] = [
+    "E parallel",
+    "E perpendicular",
+    "UCS parallel",
+    "UCS perpendicular",
+    "PL force parallel",
+    "PL force perpendicular",
+];
+
+/// Display units of the targets and their factor from SI.
+const TARGET_UNITS: [(&str, f64); 6] = [
+    ("GPa", 1e-9),
+    ("GPa", 1e-9),
+    ("MPa", 1e-6),
+    ("MPa", 1e-6),
+    ("kN", 1e-3),
+    ("kN", 1e-3),
+];
+
+impl Targets {
+    /// Group means of the lab data. Fails if a group is empty.
+    pub fn from_lab(lab: &LabData) -> anyhow::Result<Targets> {
+        let mean = |v: Vec<f64>, what: &str| -> anyhow::Result<f64> {
+            if v.is_empty() {
+                bail!("calibration target {what}: no lab values");
+            }
+            Ok(v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let mut values = [0.0; 6];
+        for (k, o) in Orientation::ALL.iter().enumerate() {
+            let name = o.as_str();
+            values[k] = mean(
+                lab.ucs
+                    .iter()
+                    .filter(|r| r.orientation == *o)
+                    .filter_map(|r| r.e_mpa.map(|e| e.value * 1e6))
+                    .collect(),
+                &format!("E {name}"),
+            )?;
+            values[2 + k] = mean(
+                lab.ucs
+                    .iter()
+                    .filter(|r| r.orientation == *o)
+                    .map(|r| r.ucs_mpa.value * 1e6)
+                    .collect(),
+                &format!("UCS {name}"),
+            )?;
+            values[4 + k] = mean(
+                lab.point_load
+                    .iter()
+                    .filter(|r| r.orientation == *o)
+                    .map(|r| r.force_kn.value * 1e3)
+                    .collect(),
+                &format!("PL {name}"),
+            )?;
+        }
+        Ok(Targets { values })
+    }
+}
+
+/// One evaluated parameter point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Knob values (config units).
+    pub values: Vec<f64>,
+    /// The six simulated group means (SI), in the order of [`TARGET_NAMES`].
+    pub sims: [f64; 6],
+    /// Sum of squared log residuals.
+    pub objective: f64,
+}
+
+/// What the calibration settings and the base config give before any simulation.
+pub struct Problem {
+    pub base: RawConfig,
+    pub config_path: PathBuf,
+    pub knobs: Vec<Knob>,
+    pub seeds: Vec<u64>,
+    pub targets: Targets,
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+/// The seeds of the calibration specimens, derived from the master seed only.
+pub fn calibration_seeds(master: u64, n: usize) -> Vec<u64> {
+    (0..n as u64)
+        .map(|k| crate::pipeline::mix(master ^ 0xca11_b7a7_e000 ^ k))
+        .collect()
+}
+
+impl Problem {
+    /// The problem of a loaded study and its lab data.
+    pub fn new(study: &Study, lab: &LabData) -> anyhow::Result<Problem> {
+        let c = study.raw.calibration.clone().unwrap_or_default();
+        if c.seeds == 0 {
+            bail!("config {}: calibration.seeds must be at least 1", study.config_path.display());
+        }
+        if !(c.tolerance > 0.0 && c.tolerance < 1.0) {
+            bail!("config {}: calibration.tolerance must be in (0, 1)", study.config_path.display());
+        }
+        let mut base = study.raw.clone();
+        if let Some(k) = c.matrix_kratio {
+            base.matrix.kratio = k;
+        }
+        Ok(Problem {
+            base,
+            config_path: study.config_path.clone(),
+            knobs: c.knobs(),
+            seeds: calibration_seeds(study.seed, c.seeds),
+            targets: Targets::from_lab(lab)?,
+            tolerance: c.tolerance,
+            max_iterations: c.max_iterations,
+        })
+    }
+
+    fn raw_at(&self, values: &[f64]) -> RawConfig {
+        let mut raw = self.base.clone();
+        for (k, v) in self.knobs.iter().zip(values) {
+            k.set(&mut raw, *v);
+        }
+        raw
+    }
+
+    fn residuals(&self, sims: &[f64; 6]) -> DVector<f64> {
+        DVector::from_iterator(
+            6,
+            sims.iter()
+                .zip(self.targets.values.iter())
+                .map(|(s, t)| (s.max(1e-30) / t).ln()),
+        )
+    }
+
+    /// Evaluates every point (knob values) with all its simulations in one parallel batch.
+    pub fn evaluate(&self, points: &[Vec<f64>], bar: &ProgressBar, counter: &AtomicUsize) -> anyhow::Result<Vec<Evaluation>> {
+        let studies: Vec<Study> = points
+            .iter()
+            .map(|v| Study::from_raw(self.raw_at(v), &self.config_path, String::new()))
+            .collect::<Result<_, _>>()?;
+        let tests = [
+            (TestKind::Ucs, 0.0),
+            (TestKind::Ucs, 90.0),
+            (TestKind::PointLoad, 0.0),
+            (TestKind::PointLoad, 90.0),
+        ];
+        let jobs: Vec<(usize, usize, u64)> = (0..points.len())
+            .flat_map(|p| (0..tests.len()).flat_map(move |t| self.seeds.iter().map(move |s| (p, t, *s))))
+            .collect();
+        let raws: Vec<String> = points
+            .iter()
+            .map(|v| serde_json::to_string(&self.raw_at(v)))
+            .collect::<Result<_, _>>()?;
+        let out: Vec<anyhow::Result<(f64, f64)>> = jobs
+            .par_iter()
+            .map(|&(p, t, seed)| {
+                let (test, angle) = tests[t];
+                // Every simulation is kept as soon as it finishes, keyed by everything that
+                // defines it, so an interrupted calibration resumes without redoing it.
+                let key = {
+                    use sha2::Digest;
+                    let text = format!("{}|{test:?}|{angle}|{seed}|{}", raws[p], crate::simulate::GIT_COMMIT);
+                    format!("{:x}", sha2::Sha256::digest(text.as_bytes()))
+                };
+                let path = studies[p].cache_dir.join("calibration").join(format!("{}.json", &key[..24]));
+                if let Some(r) = std::fs::read_to_string(&path)
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<(f64, f64)>(&t).ok())
+                {
+                    bar.inc(1);
+                    return Ok(r);
+                }
+                let (o, _) = simulate(&studies[p], test, angle, true, seed, |_| {})
+                    .with_context(|| format!("calibration: {test:?} at {angle} deg, seed {seed}"))?;
+                counter.fetch_add(1, Ordering::Relaxed);
+                bar.inc(1);
+                let r = match (o.ucs, o.point_load) {
+                    (Some(u), _) => (u.e_tangent, u.ucs),
+                    (_, Some(pl)) => (0.0, pl.peak_force),
+                    _ => (f64::NAN, f64::NAN),
+                };
+                if let Some(dir) = path.parent() {
+                    std::fs::create_dir_all(dir)?;
+                }
+                crate::simulate::write_atomic(&path, serde_json::to_string(&r)?.as_bytes())?;
+                Ok(r)
+            })
+            .collect();
+        let mut sums = vec![[0.0f64; 6]; points.len()];
+        for (&(p, t, _), r) in jobs.iter().zip(out) {
+            let (e, peak) = r?;
+            let n = self.seeds.len() as f64;
+            match t {
+                0 | 1 => {
+                    sums[p][t] += e / n;
+                    sums[p][2 + t] += peak / n;
+                }
+                _ => sums[p][4 + (t - 2)] += peak / n,
+            }
+        }
+        Ok(points
+            .iter()
+            .zip(sums)
+            .map(|(v, sims)| {
+                let r = self.residuals(&sims);
+                Evaluation {
+                    values: v.clone(),
+                    sims,
+                    objective: if r.iter().all(|x| x.is_finite()) { r.norm_squared() } else { f64::INFINITY },
+                }
+            })
+            .collect())
+    }
+
+    fn hits(&self, sims: &[f64; 6]) -> usize {
+        sims.iter()
+            .zip(self.targets.values.iter())
+            .filter(|(s, t)| ((*s - *t) / *t).abs() <= self.tolerance)
+            .count()
+    }
+}
+
+/// The outcome of a calibration.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Outcome {
+    pub knobs: Vec<Knob>,
+    pub initial: Evaluation,
+    pub best: Evaluation,
+    /// Best objective after each iteration (iteration 0 = start point).
+    pub history: Vec<f64>,
+    /// Every evaluated point, in order (finite-difference points included).
+    pub trace: Vec<Evaluation>,
+    pub simulations: usize,
+    pub wall_s: f64,
+}
+
+/// Runs the calibration. `bar` counts simulations.
+pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome> {
+    let t0 = Instant::now();
+    let counter = AtomicUsize::new(0);
+    let n = problem.knobs.len();
+    let x0: Vec<f64> = problem.knobs.iter().map(|k| k.get(&problem.base)).collect();
+    let mut trace = Vec::new();
+    let mut eval = |points: &[Vec<f64>]| -> anyhow::Result<Vec<Evaluation>> {
+        let e = problem.evaluate(points, bar, &counter)?;
+        if bar.is_hidden() {
+            for x in &e {
+                eprintln!("calibration: {:?} -> objective {:.5}", x.values, x.objective);
+            }
+        }
+        trace.extend(e.iter().cloned());
+        Ok(e)
+    };
+    let mut best = eval(&[x0.clone()])?.remove(0);
+    let initial = best.clone();
+    let mut history = vec![best.objective];
+    let log = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|x| x.ln()));
+    let exp = |v: &DVector<f64>| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
+    let status = |bar: &ProgressBar, it: usize, e: &Evaluation| {
+        bar.set_message(format!(
+            "iteration {it}: objective {:.4}, {}/6 targets within {:.0}%",
+            e.objective,
+            problem.hits(&e.sims),
+            100.0 * problem.tolerance
+        ))
+    };
+    status(bar, 0, &best);
+
+    // Similarity step.
+    let r = problem.residuals(&best.sims);
+    let (re, rp) = ((r[0] + r[1]) / 2.0, (r[2] + r[3] + r[4] + r[5]) / 4.0);
+    if re.is_finite() && rp.is_finite() {
+        let x: Vec<f64> = problem
+            .knobs
+            .iter()
+            .zip(&best.values)
+            .map(|(k, v)| v * (-(if k.is_stiffness() { re } else { rp })).exp())
+            .collect();
+        let e = eval(&[x])?.remove(0);
+        if e.objective < best.objective {
+            best = e;
+        }
+    }
+    history.push(best.objective);
+    status(bar, 1, &best);
+
+    // Levenberg-Marquardt with a forward-difference Jacobian and Broyden updates.
+    let h = 0.15f64;
+    let mut jac: Option<DMatrix<f64>> = None;
+    let mut lambda = 1e-2;
+    let mut rejected = 0;
+    for it in 2..=problem.max_iterations.max(1) {
+        if problem.hits(&best.sims) == 6 {
+            break;
+        }
+        let x = log(&best.values);
+        let r = problem.residuals(&best.sims);
+        if jac.is_none() || rejected >= 2 {
+            let points: Vec<Vec<f64>> = (0..n)
+                .map(|k| {
+                    let mut xk = x.clone();
+                    xk[k] += h;
+                    exp(&xk)
+                })
+                .collect();
+            let evals = eval(&points)?;
+            let mut j = DMatrix::zeros(6, n);
+            for (k, e) in evals.iter().enumerate() {
+                let rk = problem.residuals(&e.sims);
+                j.set_column(k, &((rk - &r) / h));
+            }
+            jac = Some(j);
+            rejected = 0;
+        }
+        let j = jac.as_ref().expect("Jacobian set above");
+        let jtj = j.transpose() * j;
+        let mut a = jtj.clone();
+        for k in 0..n {
+            a[(k, k)] += lambda * jtj[(k, k)].max(1e-6);
+        }
+        let g = j.transpose() * &r;
+        let Some(step) = a.lu().solve(&(-g)) else {
+            lambda *= 10.0;
+            rejected += 1;
+            history.push(best.objective);
+            continue;
+        };
+        let cap = 2f64.ln();
+        let big = step.amax();
+        let step = if big > cap { step * (cap / big) } else { step };
+        let xn = &x + &step;
+        let e = eval(&[exp(&xn)])?.remove(0);
+        if e.objective < best.objective {
+            // Broyden's rank-one update of the Jacobian along the accepted step.
+            let rn = problem.residuals(&e.sims);
+            let dj = (&rn - &r - j * &step) * step.transpose() / step.norm_squared();
+            jac = Some(j + dj);
+            best = e;
+            lambda = (lambda / 3.0).max(1e-4);
+            rejected = 0;
+        } else {
+            lambda *= 4.0;
+            rejected += 1;
+        }
+        history.push(best.objective);
+        status(bar, it, &best);
+    }
+    Ok(Outcome {
+        knobs: problem.knobs.clone(),
+        initial,
+        best,
+        history,
+        trace,
+        simulations: counter.load(Ordering::Relaxed),
+        wall_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The report's view of a calibration.
+pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Calibration {
+    let parameters = out
+        .knobs
+        .iter()
+        .enumerate()
+        .map(|(k, knob)| CalibratedParameter {
+            name: knob.name().to_string(),
+            unit: knob.unit().to_string(),
+            initial: out.initial.values[k],
+            calibrated: out.best.values[k],
+            lower: None,
+            upper: None,
+        })
+        .collect();
+    let targets = (0..6)
+        .map(|k| {
+            let (unit, f) = TARGET_UNITS[k];
+            let target = problem.targets.values[k] * f;
+            let achieved = out.best.sims[k] * f;
+            let tolerance = problem.tolerance * target.abs();
+            CalibrationTarget {
+                name: TARGET_NAMES[k].to_string(),
+                unit: unit.to_string(),
+                target,
+                achieved,
+                tolerance,
+                hit: (achieved - target).abs() <= tolerance,
+            }
+        })
+        .collect();
+    Calibration {
+        method: format!(
+            "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
+             a similarity step (all stiffnesses by the mean modulus error, all strengths by the \
+             mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
+             Broyden updates. Each evaluation runs UCS and point load in both orientations on \
+             the same {} specimens (common random numbers). {} simulations, {:.0} s on this \
+             machine. {}",
+            out.knobs.len(),
+            out.knobs.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "),
+            problem.seeds.len(),
+            out.simulations,
+            out.wall_s,
+            method_note
+        ),
+        parameters,
+        targets,
+        iterations: out
+            .history
+            .iter()
+            .enumerate()
+            .map(|(iteration, &objective)| CalibrationIteration {
+                iteration,
+                objective,
+            })
+            .collect(),
+    }
+}
+
+/// Where the calibrated parameters came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FileProvenance {
+    pub seed: u64,
+    pub config_sha256: String,
+    pub git_commit: String,
+    pub code_version: String,
+    pub simulations: usize,
+    pub wall_s: f64,
+}
+
+/// The file `calibrate` writes and the pipeline reads: the calibrated `[matrix]` and
+/// `[lamination]` sections in `pipeline.toml` units, and the record the report shows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibratedFile {
+    pub provenance: FileProvenance,
+    pub matrix: crate::config::RawMatrix,
+    pub lamination: crate::config::RawLamination,
+    pub record: Calibration,
+}
+
+impl CalibratedFile {
+    pub fn new(study: &Study, problem: &Problem, out: &Outcome, record: Calibration) -> Self {
+        let raw = problem.raw_at(&out.best.values);
+        CalibratedFile {
+            provenance: FileProvenance {
+                seed: study.seed,
+                config_sha256: study.config_sha256.clone(),
+                git_commit: crate::simulate::GIT_COMMIT.to_string(),
+                code_version: crate::simulate::CODE_VERSION.to_string(),
+                simulations: out.simulations,
+                wall_s: out.wall_s,
+            },
+            matrix: raw.matrix,
+            lamination: raw.lamination,
+            record,
+        }
+    }
+
+    pub fn write(&self, path: &Path) -> anyhow::Result<()> {
+        let text = format!(
+            "# Calibrated micro-parameters written by `shale-dem calibrate`. The pipeline uses\n\
+             # [matrix] and [lamination] below in place of the config's when\n\
+             # calibration.mode = \"file\". Units as in pipeline.toml.\n{}",
+            toml::to_string(self).context("serialising the calibrated parameters")?
+        );
+        crate::simulate::write_atomic(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+    }
+
+    pub fn read(path: &Path) -> anyhow::Result<(CalibratedFile, String)> {
+        let bytes = std::fs::read(path).with_context(|| {
+            format!(
+                "reading calibrated parameters {} (run `shale-dem calibrate` to make it)",
+                path.display()
+            )
+        })?;
+        let text = String::from_utf8_lossy(&bytes);
+        let f: CalibratedFile =
+            toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+        use sha2::Digest;
+        Ok((f, format!("{:x}", sha2::Sha256::digest(&bytes))))
+    }
+
+    /// The study with these parameters in place of the config's; its hash covers both files.
+    pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
+        let mut raw = study.raw.clone();
+        raw.matrix = self.matrix.clone();
+        raw.lamination = self.lamination.clone();
+        use sha2::Digest;
+        let sha = format!(
+            "{:x}",
+            sha2::Sha256::digest(format!("{}{}", study.config_sha256, file_sha).as_bytes())
+        );
+        Ok(Study::from_raw(raw, &study.config_path, sha)?)
+    }
+}
+
+/// Runs the calibration of a study with a progress bar and writes the file. Returns it.
+pub fn run(study: &Study, lab: &LabData, bars: &indicatif::MultiProgress) -> anyhow::Result<CalibratedFile> {
+    let problem = Problem::new(study, lab)?;
+    let per_eval = 4 * problem.seeds.len();
+    let estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
+    let bar = bars.add(ProgressBar::new(estimate as u64));
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>16} [{bar:30}] {pos}/~{len} simulations {msg}")
+            .context("progress template")?,
+    );
+    bar.set_prefix("calibration");
+    let out = calibrate(&problem, &bar)?;
+    bar.finish_with_message(format!("done: objective {:.4}", out.best.objective));
+    let note = match study.raw.calibration.as_ref().and_then(|c| c.matrix_kratio) {
+        Some(k) => format!(
+            "Matrix kn/ks fixed at {k} (not fitted: no lab target constrains it; Table 6 prints \
+             {}).",
+            study.raw.matrix.kratio
+        ),
+        None => String::new(),
+    };
+    let record = report_section(&problem, &out, &note);
+    let file = CalibratedFile::new(study, &problem, &out, record);
+    let c = study.raw.calibration.clone().unwrap_or_default();
+    file.write(&c.file_path(&study.config_path))?;
+    Ok(file)
+}

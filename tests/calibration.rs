@@ -1,0 +1,85 @@
+//! Calibration: parameters that generated synthetic targets are recovered from those targets.
+
+use indicatif::ProgressBar;
+use shale_dem::calibrate::{calibrate, calibration_seeds, Knob, Problem, Targets};
+use shale_dem::config::{RawConfig, Study};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
+
+/// The shipped config on small specimens (UCS 20 x 40 mm, point load 20 x 20 mm: a few hundred
+/// discs each) with a stiff, strong parameter set of the calibrated rock's order.
+fn small_truth() -> (RawConfig, PathBuf) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml");
+    let mut s = Study::load(&path).expect("shipped pipeline.toml loads");
+    let raw = &mut s.raw;
+    raw.specimen.ucs_width_mm = 20.0;
+    raw.specimen.ucs_height_mm = 40.0;
+    raw.specimen.pl_width_mm = 20.0;
+    raw.specimen.pl_height_mm = 20.0;
+    raw.specimen.cache_dir = std::env::temp_dir()
+        .join(format!("shale-dem-test-calibration-{}", std::process::id()))
+        .display()
+        .to_string();
+    raw.matrix.kratio = 2.5;
+    raw.matrix.emod_gpa = 30.0;
+    raw.matrix.tensile_mpa = 12.0;
+    raw.matrix.cohesion_mpa = 20.0;
+    raw.lamination.kn_gpa_per_m = 3000.0;
+    raw.lamination.ks_gpa_per_m = 1000.0;
+    raw.lamination.tensile_mpa = 3.0;
+    raw.lamination.cohesion_mpa = 8.0;
+    (s.raw, path)
+}
+
+#[test]
+fn calibration_recovers_the_parameters_behind_synthetic_targets() {
+    let (truth, path) = small_truth();
+    let knobs = vec![
+        Knob::MatrixEmod,
+        Knob::JointKn,
+        Knob::MatrixCohesion,
+        Knob::JointTensile,
+    ];
+    let seeds = calibration_seeds(7, 1);
+    let true_values: Vec<f64> = knobs.iter().map(|k| k.get(&truth)).collect();
+    // Synthetic targets: what the true parameters give on the calibration specimens.
+    let probe = Problem {
+        base: truth.clone(),
+        config_path: path.clone(),
+        knobs: knobs.clone(),
+        seeds: seeds.clone(),
+        targets: Targets { values: [1.0; 6] },
+        tolerance: 0.01,
+        max_iterations: 12,
+    };
+    let bar = ProgressBar::hidden();
+    let counter = AtomicUsize::new(0);
+    let sims = probe
+        .evaluate(&[true_values.clone()], &bar, &counter)
+        .unwrap()[0]
+        .sims;
+    assert!(sims.iter().all(|s| s.is_finite() && *s > 0.0), "{sims:?}");
+    // Start away from the truth, every knob off by 25-45%.
+    let mut start = truth.clone();
+    for (k, f) in knobs.iter().zip([1.4, 0.7, 0.65, 1.45]) {
+        k.set(&mut start, k.get(&truth) * f);
+    }
+    let problem = Problem {
+        base: start,
+        targets: Targets { values: sims },
+        ..probe
+    };
+    let out = calibrate(&problem, &bar).unwrap();
+    for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
+        assert!(
+            ((found - truth) / truth).abs() < 0.05,
+            "{}: recovered {found} vs true {truth}\nhistory {:?}\ntargets {:?}\ntrace {:#?}",
+            k.name(),
+            out.history,
+            problem.targets.values,
+            out.trace
+        );
+    }
+    // The objective never increases: the best point is kept.
+    assert!(out.history.windows(2).all(|w| w[1] <= w[0]));
+}
