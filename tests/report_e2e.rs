@@ -13,8 +13,9 @@ use shale_dem::analysis::audit;
 use shale_dem::data::{LabData, Orientation};
 use shale_dem::report::{
     write_report, Anisotropy, CalibratedParameter, Calibration, CalibrationIteration,
-    CalibrationTarget, Curve, MicroParameter, PaperNumbers, Picture, PlRow, Provenance,
-    ReportInput, StudyStats, Summary, TestKind, UcsRow, INDEX_FILE, SUMMARY_FILE,
+    CalibrationTarget, Curve, Loo, MicroParameter, PaperNumbers, Picture, PlRow, Protocol,
+    ProtocolKind, Provenance, ReportInput, StudyStats, Summary, TestKind, UcsRow, INDEX_FILE,
+    SUMMARY_FILE,
 };
 
 /// Test fixture: simulated = lab x this factor.
@@ -300,6 +301,116 @@ fn fixture_calibration() -> Calibration {
     }
 }
 
+/// Three protocols for the second report (TEST FIXTURE numbers, not simulation results): the
+/// primary one is the top level of `input` (a prediction with made-up leave-one-out values),
+/// then a prediction without leave-one-out and a fit with leave-one-out.
+fn fixture_protocols(input: &ReportInput) -> Vec<Protocol> {
+    // Alternating relative offsets, so the values are not a pure scale of the lab.
+    let wobble = |i: usize, size: f64| 1.0 + if i % 2 == 0 { size } else { -size };
+    let make =
+        |key: &str,
+         title: &str,
+         kind: ProtocolKind,
+         ucs_sim: &dyn Fn(usize, f64) -> f64,
+         pl_sim: &dyn Fn(usize, f64) -> f64,
+         loo: Option<(&dyn Fn(usize, f64) -> f64, &dyn Fn(usize, f64) -> f64)>| {
+            let ucs: Vec<UcsRow> = input
+                .ucs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| UcsRow {
+                    sim_mpa: ucs_sim(i, r.lab_mpa),
+                    ..r.clone()
+                })
+                .collect();
+            let point_load: Vec<PlRow> = input
+                .point_load
+                .iter()
+                .enumerate()
+                .map(|(i, r)| PlRow {
+                    sim_force_kn: pl_sim(i, r.lab_force_kn),
+                    ..r.clone()
+                })
+                .collect();
+            let loo = loo.map(|(lu, lp)| {
+                let ucs_sim_mpa: Vec<f64> = ucs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| lu(i, r.lab_mpa))
+                    .collect();
+                let pl_sim_kn: Vec<f64> = point_load
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| lp(i, r.lab_force_kn))
+                    .collect();
+                let lu_rows: Vec<UcsRow> = ucs
+                    .iter()
+                    .zip(&ucs_sim_mpa)
+                    .map(|(r, s)| UcsRow {
+                        sim_mpa: *s,
+                        ..r.clone()
+                    })
+                    .collect();
+                let lp_rows: Vec<PlRow> = point_load
+                    .iter()
+                    .zip(&pl_sim_kn)
+                    .map(|(r, s)| PlRow {
+                        sim_force_kn: *s,
+                        ..r.clone()
+                    })
+                    .collect();
+                Loo {
+                    method: "TEST FIXTURE: made-up leave-one-out values.".to_string(),
+                    ucs_sim_mpa,
+                    pl_sim_kn,
+                    stats: StudyStats::compute(&lu_rows, &lp_rows).expect("LOO statistics"),
+                }
+            });
+            Protocol {
+                key: key.to_string(),
+                title: title.to_string(),
+                kind,
+                description: format!(
+                    "TEST FIXTURE protocol '{key}': made-up numbers, no simulation."
+                ),
+                stats: StudyStats::compute(&ucs, &point_load).expect("protocol statistics"),
+                ucs,
+                point_load,
+                loo,
+            }
+        };
+    vec![
+        make(
+            "rock",
+            "Rock-level calibration (test fixture)",
+            ProtocolKind::Prediction,
+            &|_, lab| FACTOR * lab,
+            &|_, lab| FACTOR * lab,
+            Some((&|i, lab| lab * wobble(i, 0.2), &|i, lab| {
+                lab * wobble(i, 0.3)
+            })),
+        ),
+        make(
+            "published",
+            "Paper's parameters as published (test fixture)",
+            ProtocolKind::Prediction,
+            &|i, lab| 0.6 * lab * wobble(i, 0.1),
+            &|i, lab| 1.8 * lab * wobble(i, 0.1),
+            None,
+        ),
+        make(
+            "specimen",
+            "Per-specimen strength scaling (test fixture)",
+            ProtocolKind::Fit,
+            &|i, lab| lab * wobble(i, 0.02),
+            &|i, lab| lab * wobble(i, 0.03),
+            Some((&|i, lab| lab * wobble(i, 0.35), &|i, lab| {
+                lab * wobble(i, 0.5)
+            })),
+        ),
+    ]
+}
+
 /// Run a command with a time limit; Ok(true) when it exited successfully.
 fn run_with_timeout(cmd: &mut Command, limit: Duration) -> std::io::Result<(bool, String)> {
     let mut child = cmd.stdout(Stdio::piped()).stderr(Stdio::null()).spawn()?;
@@ -426,9 +537,15 @@ fn report_from_shipped_lab_data_renders_in_a_browser() {
         "no calibration section without one"
     );
 
-    // With a calibration, its section renders (and only then).
+    assert!(
+        !dom.contains("id=\"protocols\""),
+        "no protocols section without protocols"
+    );
+
+    // With a calibration and protocols, their sections render (and only then).
     let mut with_calibration = input.clone();
     with_calibration.calibration = Some(fixture_calibration());
+    with_calibration.protocols = fixture_protocols(&input);
     let report_cal = dir.join("report_with_calibration");
     write_report(&with_calibration, &report_cal).expect("write the second report");
     let url_cal = format!(
@@ -447,11 +564,33 @@ fn report_from_shipped_lab_data_renders_in_a_browser() {
     assert!(ok, "chromium --dump-dom failed on the calibrated report");
     assert!(dom_cal.contains("id=\"calibration\""));
     assert!(dom_cal.contains("Calibration objective per iteration"));
+    // Two calibration tables more; the protocol summary and, per protocol, its Table 7,
+    // Table 8 and point-load table.
     assert_eq!(
         dom_cal.matches("<table").count(),
-        11,
-        "two calibration tables more"
+        11 + 1 + 3 * 3,
+        "calibration and protocol tables"
     );
+    assert!(dom_cal.contains("Protocols: does R² = 0.99 reproduce?"));
+    assert!(dom_cal.contains("fitted to these very values: not a prediction"));
+    assert!(dom_cal.contains("leave-one-out R² (1:1 line) = "));
+    assert_eq!(
+        dom_cal.matches("<svg").count(),
+        3 + 7 + 4 + 1 + 3,
+        "one Figure 17 per protocol more, and the objective"
+    );
+    for key in ["rock", "published", "specimen"] {
+        assert!(
+            report_cal
+                .join("figures")
+                .join(format!("figure17_{key}.svg"))
+                .is_file(),
+            "{key}"
+        );
+    }
+    let summary_cal = Summary::read(&report_cal.join(SUMMARY_FILE)).expect("summary.json");
+    assert_eq!(summary_cal.protocols.len(), 3);
+    assert!(summary_cal.protocols[1].loo_r2_ucs.is_none());
 
     // A screenshot: a PNG, big enough not to be a blank page.
     let png = dir.join("report.png");
@@ -478,6 +617,34 @@ fn report_from_shipped_lab_data_renders_in_a_browser() {
     // about 26 kB (measured with Debian's Chromium); this report's first 4000 px to ~500 kB.
     assert!(
         bytes.len() > 150_000,
+        "screenshot is only {} bytes: blank page?",
+        bytes.len()
+    );
+    eprintln!("screenshot: {} ({} bytes)", png.display(), bytes.len());
+
+    // A screenshot of the report with protocols, tall enough to hold their section (from
+    // about 3800 px to about 10900 px with this fixture; headless Chromium does not scroll to
+    // a #fragment before taking it).
+    let png = dir.join("report_protocols.png");
+    let (ok, _) = chromium(
+        &dir.join("profile-shot-protocols"),
+        &[
+            format!("--screenshot={}", png.display()),
+            "--window-size=1280,11500".to_string(),
+            "--hide-scrollbars".to_string(),
+        ],
+        &url_cal,
+    );
+    assert!(
+        ok,
+        "chromium --screenshot of the report with protocols failed"
+    );
+    let bytes = std::fs::read(&png).expect("the screenshot exists");
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"));
+    let height = u32::from_be_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+    assert_eq!(height, 11500, "screenshot height");
+    assert!(
+        bytes.len() > 600_000,
         "screenshot is only {} bytes: blank page?",
         bytes.len()
     );

@@ -89,6 +89,20 @@ fn dashed_legend<'a, DB: DrawingBackend + 'a>(
         + PathElement::new(vec![(11, 0), (18, 0)], style)
 }
 
+/// Pixel offsets of a closed outline of plotters' `TriangleMarker` of `size` (which is
+/// always filled), for an open triangle marker.
+fn open_triangle(size: i32) -> Vec<(i32, i32)> {
+    let vertex = |deg: f64| {
+        let rad = deg.to_radians();
+        (
+            (rad.cos() * f64::from(size)).round() as i32,
+            (rad.sin() * f64::from(size)).round() as i32,
+        )
+    };
+    let top = vertex(-90.0);
+    vec![top, vertex(-210.0), vertex(-330.0), top]
+}
+
 /// A round number at least `x` (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 times a power of ten).
 pub fn nice_ceil(x: f64) -> f64 {
     if !x.is_finite() || x <= 0.0 {
@@ -205,6 +219,12 @@ pub struct RenderedScatter {
     pub one_to_one_px: [(i32, i32); 2],
     /// The R2 text as drawn, two lines.
     pub r2_lines: [String; 2],
+    /// What the leave-one-out series shows, when one was drawn and gives statistics.
+    pub loo_summary: Option<ScatterSummary>,
+    /// Pixel centre of each leave-one-out point, in input order (empty without one).
+    pub loo_points_px: Vec<(i32, i32)>,
+    /// The leave-one-out R2 text as drawn, when there is one.
+    pub loo_r2_line: Option<String>,
 }
 
 /// Upper end of a scatter's axes that holds all `values` with some room.
@@ -216,9 +236,28 @@ pub fn scatter_axis_max(values: impl Iterator<Item = f64>) -> f64 {
 /// triangles), the 1:1 line (dashed), the least-squares line with its equation, R2 about the
 /// 1:1 line and the fit's r2 printed. `None` when the points give no statistics.
 pub fn scatter(spec: &ScatterSpec, points: &[ScatterPoint]) -> Result<Option<RenderedScatter>> {
+    scatter_with_loo(spec, points, None)
+}
+
+/// [`scatter`] with an optional second series: leave-one-out predictions of the same
+/// specimens, drawn as open markers of the same shapes and colours, with their R2 about the
+/// 1:1 line printed under the first. The fit line is that of the first series only.
+pub fn scatter_with_loo(
+    spec: &ScatterSpec,
+    points: &[ScatterPoint],
+    loo: Option<&[ScatterPoint]>,
+) -> Result<Option<RenderedScatter>> {
     let Some(summary) = ScatterSummary::of(points) else {
         return Ok(None);
     };
+    let loo_summary = loo.and_then(ScatterSummary::of);
+    let loo_r2_line = loo_summary.as_ref().map(|l| {
+        format!(
+            "leave-one-out R\u{b2} (1:1 line) = {}, n = {}",
+            fixed(l.stats.r2, 4),
+            l.stats.n
+        )
+    });
     let err = plot_err(spec.title);
     let (lo, hi) = (0.0, spec.axis_max);
     let r2_lines = [
@@ -231,6 +270,7 @@ pub fn scatter(spec: &ScatterSpec, points: &[ScatterPoint]) -> Result<Option<Ren
     ];
     let mut svg = String::new();
     let points_px: Vec<(i32, i32)>;
+    let loo_points_px: Vec<(i32, i32)>;
     let one_to_one_px: [(i32, i32); 2];
     {
         let root = SVGBackend::with_string(&mut svg, SCATTER_SIZE).into_drawing_area();
@@ -307,17 +347,59 @@ pub fn scatter(spec: &ScatterSpec, points: &[ScatterPoint]) -> Result<Option<Ren
                 .label("load perpendicular to laminae")
                 .legend(|(x, y)| TriangleMarker::new((x + 9, y), 7, PERPENDICULAR_COLOUR.filled()));
         }
+        if let Some(loo) = loo {
+            let of = |o: Orientation| -> Vec<(f64, f64)> {
+                loo.iter()
+                    .filter(|p| p.orientation == o)
+                    .map(|p| (p.lab, p.sim))
+                    .collect()
+            };
+            let parallel = of(Orientation::Parallel);
+            if !parallel.is_empty() {
+                chart
+                    .draw_series(
+                        parallel
+                            .iter()
+                            .map(|&c| Circle::new(c, 5, PARALLEL_COLOUR.stroke_width(2))),
+                    )
+                    .map_err(&err)?
+                    .label("leave-one-out, parallel")
+                    .legend(|(x, y)| Circle::new((x + 9, y), 5, PARALLEL_COLOUR.stroke_width(2)));
+            }
+            let perpendicular = of(Orientation::Perpendicular);
+            if !perpendicular.is_empty() {
+                chart
+                    .draw_series(perpendicular.iter().map(|&c| {
+                        EmptyElement::at(c)
+                            + PathElement::new(
+                                open_triangle(7),
+                                PERPENDICULAR_COLOUR.stroke_width(2),
+                            )
+                    }))
+                    .map_err(&err)?
+                    .label("leave-one-out, perpendicular")
+                    .legend(|(x, y)| {
+                        EmptyElement::at((x + 9, y))
+                            + PathElement::new(
+                                open_triangle(7),
+                                PERPENDICULAR_COLOUR.stroke_width(2),
+                            )
+                    });
+            }
+        }
         chart
-            .draw_series(r2_lines.iter().enumerate().map(|(i, line)| {
-                Text::new(
-                    line.clone(),
-                    (
-                        lo + 0.03 * (hi - lo),
-                        hi - (0.03 + 0.065 * i as f64) * (hi - lo),
-                    ),
-                    (FONT, 16).into_font().color(&BLACK),
-                )
-            }))
+            .draw_series(r2_lines.iter().chain(loo_r2_line.as_ref()).enumerate().map(
+                |(i, line)| {
+                    Text::new(
+                        line.clone(),
+                        (
+                            lo + 0.03 * (hi - lo),
+                            hi - (0.03 + 0.065 * i as f64) * (hi - lo),
+                        ),
+                        (FONT, 16).into_font().color(&BLACK),
+                    )
+                },
+            ))
             .map_err(&err)?;
         chart
             .configure_series_labels()
@@ -329,6 +411,11 @@ pub fn scatter(spec: &ScatterSpec, points: &[ScatterPoint]) -> Result<Option<Ren
             .draw()
             .map_err(&err)?;
         points_px = points
+            .iter()
+            .map(|p| chart.backend_coord(&(p.lab, p.sim)))
+            .collect();
+        loo_points_px = loo
+            .unwrap_or_default()
             .iter()
             .map(|p| chart.backend_coord(&(p.lab, p.sim)))
             .collect();
@@ -344,6 +431,9 @@ pub fn scatter(spec: &ScatterSpec, points: &[ScatterPoint]) -> Result<Option<Ren
         points_px,
         one_to_one_px,
         r2_lines,
+        loo_summary,
+        loo_points_px,
+        loo_r2_line,
     }))
 }
 
@@ -705,6 +795,64 @@ mod tests {
         assert!(svg.contains("<title>Paper: Table 8</title>"));
         assert!(svg.contains("<text"));
         assert!(svg.contains("lab UCS (MPa)") && svg.contains("PFC UCS (MPa)"));
+    }
+
+    #[test]
+    fn scatter_with_loo_draws_open_markers_and_their_r2() {
+        let pts = points();
+        let loo: Vec<ScatterPoint> = pts
+            .iter()
+            .map(|p| ScatterPoint {
+                sim: 0.8 * p.lab + 2.0,
+                ..p.clone()
+            })
+            .collect();
+        let r = scatter_with_loo(&spec(), &pts, Some(&loo))
+            .expect("draws")
+            .expect("has statistics");
+        let l = r.loo_summary.as_ref().expect("LOO statistics");
+        assert_eq!(l.stats, ScatterSummary::of(&loo).expect("stats").stats);
+        let line = r.loo_r2_line.as_deref().expect("LOO R2 line");
+        assert_eq!(
+            line,
+            format!(
+                "leave-one-out R\u{b2} (1:1 line) = {}, n = 7",
+                fixed(l.stats.r2, 4)
+            )
+        );
+        assert!(r.svg.contains(&format!(">\n{line}\n<")), "{line} missing");
+        // The first series and its R2 are as without LOO.
+        let plain = scatter(&spec(), &pts).expect("draws").expect("stats");
+        assert_eq!(r.r2_lines, plain.r2_lines);
+        assert_eq!(r.points_px, plain.points_px);
+        assert!(plain.loo_summary.is_none() && plain.loo_points_px.is_empty());
+        assert!(!plain.svg.contains("leave-one-out"));
+        // Open circles (no fill) at each parallel LOO point, and their legend entries.
+        for (p, (x, y)) in loo.iter().zip(&r.loo_points_px) {
+            if p.orientation == Orientation::Parallel {
+                let at = r
+                    .svg
+                    .find(&format!("<circle cx=\"{x}\" cy=\"{y}\""))
+                    .unwrap_or_else(|| panic!("{} LOO at ({x}, {y}) missing", p.sample_id));
+                let tag = &r.svg[at..at + r.svg[at..].find("/>").expect("tag ends")];
+                assert!(tag.contains("fill=\"none\""), "{tag}");
+            } else {
+                // An outlined triangle: a closed polyline from its top vertex.
+                let start = format!("points=\"{x},{} ", y - 7);
+                let at = r
+                    .svg
+                    .find(&start)
+                    .unwrap_or_else(|| panic!("{} LOO triangle missing", p.sample_id));
+                let line_start = r.svg[..at].rfind('<').expect("tag start");
+                let tag = &r.svg[line_start..at];
+                assert!(
+                    tag.starts_with("<polyline") && tag.contains("fill=\"none\""),
+                    "{tag}"
+                );
+            }
+        }
+        assert!(r.svg.contains("leave-one-out, parallel"));
+        assert!(r.svg.contains("leave-one-out, perpendicular"));
     }
 
     #[test]

@@ -1,14 +1,16 @@
 //! `index.html`: the tera template filled with a view of the input whose numbers are already
 //! formatted for reading. Self-contained: CSS and SVG inline, no scripts, no network.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use crate::data::Orientation;
 
 use super::error::{ReportError, Result};
 use super::format::{compact, duration, fixed, opt, percent, printed, sig, signed};
-use super::model::{ReportInput, TestKind};
-use super::Figures;
+use super::model::{PlRow, ProtocolKind, ReportInput, StudyStats, TestKind, UcsRow};
+use super::{Figures, ProtocolFigure};
 
 /// The template, compiled into the binary.
 pub const TEMPLATE: &str = include_str!("templates/index.html.tera");
@@ -22,6 +24,20 @@ struct KeyValue {
     key: &'static str,
     value: String,
     mono: bool,
+}
+
+#[derive(Serialize)]
+struct TocEntry {
+    id: &'static str,
+    title: &'static str,
+}
+
+#[derive(Serialize)]
+struct PrimaryNote {
+    title: String,
+    anchor: String,
+    is_fit: bool,
+    meaning: &'static str,
 }
 
 #[derive(Serialize)]
@@ -51,6 +67,11 @@ struct Table7Row {
 
 #[derive(Serialize)]
 struct GroupRow {
+    /// Which values the statistics are of (`simulated`, `leave-one-out`), when a table holds
+    /// more than one kind.
+    values: &'static str,
+    /// First row of a new kind of values.
+    values_start: bool,
     test: &'static str,
     orientation: String,
     unit: &'static str,
@@ -74,6 +95,8 @@ struct Table8Row {
     sim: String,
     diff: String,
     rel: String,
+    loo: String,
+    loo_diff: String,
     paper: String,
     paper_diff: String,
     lab_e: String,
@@ -87,6 +110,8 @@ struct PlViewRow {
     lab_force: String,
     sim_force: String,
     rel: String,
+    loo_force: String,
+    loo_rel: String,
     lab_is50: String,
     sim_is50: String,
 }
@@ -176,8 +201,64 @@ struct CalibrationView {
     objective_svg: Option<String>,
 }
 
+/// A scatter figure, drawn or not, and what it shows.
+#[derive(Serialize)]
+struct ScatterView {
+    svg: Option<String>,
+    missing: String,
+    caption: String,
+}
+
+#[derive(Serialize)]
+struct ProtocolSummaryRow {
+    key: String,
+    title: String,
+    primary: bool,
+    kind: &'static str,
+    is_fit: bool,
+    meaning: &'static str,
+    ucs_r2: String,
+    ucs_loo_r2: String,
+    pl_r2: String,
+    pl_loo_r2: String,
+    ucs_bias: String,
+    pl_bias: String,
+}
+
+#[derive(Serialize)]
+struct ProtocolView {
+    key: String,
+    title: String,
+    primary: bool,
+    kind: &'static str,
+    is_fit: bool,
+    meaning: &'static str,
+    description: String,
+    loo_method: Option<String>,
+    has_loo: bool,
+    by_orientation: Vec<GroupRow>,
+    table8: Vec<Table8Row>,
+    point_load: Vec<PlViewRow>,
+    fig17: ScatterView,
+    fig17_file: String,
+}
+
+#[derive(Serialize)]
+struct ProtocolsView {
+    r2_printed: String,
+    r2_recomputed: String,
+    recomputed_bias: String,
+    summary: Vec<ProtocolSummaryRow>,
+    list: Vec<ProtocolView>,
+}
+
 #[derive(Serialize)]
 struct View {
+    toc: Vec<TocEntry>,
+    /// Section number of each section id.
+    num: BTreeMap<&'static str, usize>,
+    primary: Option<PrimaryNote>,
+    protocols: Option<ProtocolsView>,
     title: &'static str,
     subtitle: String,
     paper_title: &'static str,
@@ -188,13 +269,10 @@ struct View {
     table7: Vec<Table7Row>,
     by_orientation: Vec<GroupRow>,
     table8: Vec<Table8Row>,
-    fig17_ours: Option<String>,
-    fig17_ours_missing: String,
-    fig17_paper: Option<String>,
-    fig17_paper_missing: String,
+    fig17_ours: ScatterView,
+    fig17_paper: ScatterView,
     point_load: Vec<PlViewRow>,
-    pl_scatter: Option<String>,
-    pl_scatter_missing: String,
+    pl_scatter: ScatterView,
     curves: Vec<SvgItem>,
     curves_missing: String,
     pictures: Vec<PictureGroup>,
@@ -239,7 +317,9 @@ fn table7_row(class: &'static str, source: &'static str, s: &crate::analysis::St
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn group_row(
+    values: &'static str,
     test: TestKind,
     orientation: String,
     unit: &'static str,
@@ -254,6 +334,8 @@ fn group_row(
         None => empty(),
     };
     GroupRow {
+        values,
+        values_start: false,
         test: test.title(),
         orientation,
         unit,
@@ -272,6 +354,219 @@ fn group_row(
             None
         },
     }
+}
+
+/// The statistics table by test and orientation (all specimens first, then each
+/// orientation), labelled with `values` (empty for a table of one kind).
+fn group_rows(st: &StudyStats, values: &'static str) -> Vec<GroupRow> {
+    let mut rows = Vec::new();
+    for (test, unit, all, d) in [
+        (TestKind::Ucs, "MPa", &st.ucs, 2),
+        (TestKind::PointLoad, "kN", &st.point_load, 3),
+    ] {
+        rows.push(group_row(
+            values,
+            test,
+            "all".to_string(),
+            unit,
+            all.n,
+            Some(all),
+            None,
+            d,
+        ));
+        for g in st.by_orientation.iter().filter(|g| g.test == test) {
+            rows.push(group_row(
+                values,
+                test,
+                g.orientation.as_str().to_string(),
+                unit,
+                g.n,
+                g.stats.as_ref(),
+                g.unavailable.clone(),
+                d,
+            ));
+        }
+    }
+    if let Some(first) = rows.first_mut() {
+        first.values_start = true;
+    }
+    rows
+}
+
+/// Table 8 rows, with each specimen's leave-one-out prediction (aligned with `rows`) when
+/// given.
+fn table8_rows(rows: &[UcsRow], loo: Option<&[f64]>) -> Vec<Table8Row> {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let l = loo.map(|v| v[i]);
+            Table8Row {
+                sample_id: r.sample_id.clone(),
+                orientation: r.orientation.as_str(),
+                lab: fixed(r.lab_mpa, 2),
+                sim: fixed(r.sim_mpa, 2),
+                diff: signed(r.sim_mpa - r.lab_mpa, 2),
+                rel: percent((r.sim_mpa - r.lab_mpa) / r.lab_mpa, 1),
+                loo: opt(l, |x| fixed(x, 2)),
+                loo_diff: opt(l.map(|x| x - r.lab_mpa), |x| signed(x, 2)),
+                paper: opt(r.paper_pfc_mpa, |x| fixed(x, 2)),
+                paper_diff: opt(r.paper_pfc_mpa.map(|x| x - r.lab_mpa), |x| signed(x, 2)),
+                lab_e: opt(r.lab_e_mpa, |x| fixed(x, 0)),
+                sim_e: fixed(r.sim_e_mpa, 0),
+            }
+        })
+        .collect()
+}
+
+/// Point-load rows, with each specimen's leave-one-out failure load (aligned with `rows`)
+/// when given.
+fn pl_rows(rows: &[PlRow], loo: Option<&[f64]>) -> Vec<PlViewRow> {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let l = loo.map(|v| v[i]);
+            PlViewRow {
+                sample_id: r.sample_id.clone(),
+                orientation: r.orientation.as_str(),
+                lab_force: fixed(r.lab_force_kn, 3),
+                sim_force: fixed(r.sim_force_kn, 3),
+                rel: percent((r.sim_force_kn - r.lab_force_kn) / r.lab_force_kn, 1),
+                loo_force: opt(l, |x| fixed(x, 3)),
+                loo_rel: opt(l.map(|x| (x - r.lab_force_kn) / r.lab_force_kn), |x| {
+                    percent(x, 1)
+                }),
+                lab_is50: fixed(r.lab_is50_mpa, 3),
+                sim_is50: fixed(r.sim_is50_mpa, 3),
+            }
+        })
+        .collect()
+}
+
+fn scatter_view(
+    figure: Option<&super::RenderedScatter>,
+    missing: &str,
+    caption: String,
+) -> ScatterView {
+    ScatterView {
+        svg: figure.map(|r| r.svg.clone()),
+        missing: missing.to_string(),
+        caption,
+    }
+}
+
+/// The protocols section: the summary table next to the paper's R2, then each protocol's
+/// Tables 7-8, point load and Figure 17.
+fn protocols_view(input: &ReportInput, figures: &[ProtocolFigure]) -> Option<ProtocolsView> {
+    if input.protocols.is_empty() {
+        return None;
+    }
+    let r2 = |x: f64| fixed(x, 4);
+    let summary = input
+        .protocols
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let loo = p.loo.as_ref().map(|l| &l.stats);
+            ProtocolSummaryRow {
+                key: p.key.clone(),
+                title: p.title.clone(),
+                primary: i == 0,
+                kind: p.kind.as_str(),
+                is_fit: p.kind == ProtocolKind::Fit,
+                meaning: p.kind.meaning(),
+                ucs_r2: r2(p.stats.ucs.r2),
+                ucs_loo_r2: opt(loo.map(|l| l.ucs.r2), r2),
+                pl_r2: r2(p.stats.point_load.r2),
+                pl_loo_r2: opt(loo.map(|l| l.point_load.r2), r2),
+                ucs_bias: signed(p.stats.ucs.bias, 2),
+                pl_bias: signed(p.stats.point_load.bias, 3),
+            }
+        })
+        .collect();
+    let list = input
+        .protocols
+        .iter()
+        .zip(figures)
+        .enumerate()
+        .map(|(i, (p, f))| {
+            let loo = p.loo.as_ref();
+            let mut by_orientation = group_rows(&p.stats, "simulated");
+            if let Some(l) = loo {
+                by_orientation.extend(group_rows(&l.stats, "leave-one-out"));
+            }
+            let drawn = f.fig17.as_ref();
+            let mut caption = format!(
+                "{}: lab UCS against the simulated twin of each specimen ({}: {})",
+                p.title,
+                p.kind.as_str(),
+                p.kind.meaning()
+            );
+            if let Some(r) = drawn {
+                caption.push_str(&format!(
+                    "; filled markers, R\u{b2} (1:1) = {}",
+                    fixed(r.summary.stats.r2, 4)
+                ));
+                if let Some(l) = &r.loo_summary {
+                    caption.push_str(&format!(
+                        "; open markers: leave-one-out predictions, R\u{b2} (1:1) = {}",
+                        fixed(l.stats.r2, 4)
+                    ));
+                }
+            }
+            caption.push('.');
+            ProtocolView {
+                key: p.key.clone(),
+                title: p.title.clone(),
+                primary: i == 0,
+                kind: p.kind.as_str(),
+                is_fit: p.kind == ProtocolKind::Fit,
+                meaning: p.kind.meaning(),
+                description: p.description.clone(),
+                loo_method: loo.map(|l| l.method.clone()),
+                has_loo: loo.is_some(),
+                by_orientation,
+                table8: table8_rows(&p.ucs, loo.map(|l| l.ucs_sim_mpa.as_slice())),
+                point_load: pl_rows(&p.point_load, loo.map(|l| l.pl_sim_kn.as_slice())),
+                fig17: scatter_view(
+                    drawn,
+                    "the simulated UCS values give no statistics (too few or no spread)",
+                    caption,
+                ),
+                fig17_file: f.file.clone(),
+            }
+        })
+        .collect();
+    Some(ProtocolsView {
+        r2_printed: printed(input.paper.r2_printed),
+        r2_recomputed: r2(input.paper.table8_recomputed.r2),
+        recomputed_bias: signed(input.paper.table8_recomputed.bias, 2),
+        summary,
+        list,
+    })
+}
+
+/// The sections of the page, in order, with the titles of the table of contents.
+fn sections(input: &ReportInput) -> Vec<TocEntry> {
+    let mut toc = Vec::new();
+    let mut add = |id, title| toc.push(TocEntry { id, title });
+    add("provenance", "Provenance");
+    add("table7", "Table 7: summary statistics");
+    add("table8", "Table 8: UCS per specimen");
+    add("fig17", "Figure 17: lab vs simulated UCS");
+    add("point-load", "Point load");
+    if !input.protocols.is_empty() {
+        add("protocols", "Protocols: does R\u{b2} = 0.99 reproduce?");
+    }
+    add("curves", "Stress\u{2013}strain curves");
+    add("pictures", "Failure pictures");
+    add("anisotropy", "Anisotropy");
+    add("discrepancy", "What the simulation gets wrong and why");
+    add("audit", "Lab-data audit");
+    add("micro", "Micro-parameters");
+    if input.calibration.is_some() {
+        add("calibration", "Calibration");
+    }
+    toc
 }
 
 fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
@@ -343,63 +638,9 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         ),
     ];
 
-    let mut by_orientation = Vec::new();
-    for (test, unit, all, d) in [
-        (TestKind::Ucs, "MPa", &st.ucs, 2),
-        (TestKind::PointLoad, "kN", &st.point_load, 3),
-    ] {
-        by_orientation.push(group_row(
-            test,
-            "all".to_string(),
-            unit,
-            all.n,
-            Some(all),
-            None,
-            d,
-        ));
-        for g in st.by_orientation.iter().filter(|g| g.test == test) {
-            by_orientation.push(group_row(
-                test,
-                g.orientation.as_str().to_string(),
-                unit,
-                g.n,
-                g.stats.as_ref(),
-                g.unavailable.clone(),
-                d,
-            ));
-        }
-    }
-
-    let table8 = input
-        .ucs
-        .iter()
-        .map(|r| Table8Row {
-            sample_id: r.sample_id.clone(),
-            orientation: r.orientation.as_str(),
-            lab: fixed(r.lab_mpa, 2),
-            sim: fixed(r.sim_mpa, 2),
-            diff: signed(r.sim_mpa - r.lab_mpa, 2),
-            rel: percent((r.sim_mpa - r.lab_mpa) / r.lab_mpa, 1),
-            paper: opt(r.paper_pfc_mpa, |x| fixed(x, 2)),
-            paper_diff: opt(r.paper_pfc_mpa.map(|x| x - r.lab_mpa), |x| signed(x, 2)),
-            lab_e: opt(r.lab_e_mpa, |x| fixed(x, 0)),
-            sim_e: fixed(r.sim_e_mpa, 0),
-        })
-        .collect();
-
-    let point_load = input
-        .point_load
-        .iter()
-        .map(|r| PlViewRow {
-            sample_id: r.sample_id.clone(),
-            orientation: r.orientation.as_str(),
-            lab_force: fixed(r.lab_force_kn, 3),
-            sim_force: fixed(r.sim_force_kn, 3),
-            rel: percent((r.sim_force_kn - r.lab_force_kn) / r.lab_force_kn, 1),
-            lab_is50: fixed(r.lab_is50_mpa, 3),
-            sim_is50: fixed(r.sim_is50_mpa, 3),
-        })
-        .collect();
+    let by_orientation = group_rows(st, "");
+    let table8 = table8_rows(&input.ucs, None);
+    let point_load = pl_rows(&input.point_load, None);
 
     let curves: Vec<SvgItem> = figures
         .curves
@@ -549,7 +790,20 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         objective_svg: figures.objective.clone(),
     });
 
+    let toc = sections(input);
+    let num = toc.iter().enumerate().map(|(i, t)| (t.id, i + 1)).collect();
+    let primary = input.protocols.first().map(|p| PrimaryNote {
+        title: p.title.clone(),
+        anchor: format!("protocol-{}", p.key),
+        is_fit: p.kind == ProtocolKind::Fit,
+        meaning: p.kind.meaning(),
+    });
+
     Ok(View {
+        toc,
+        num,
+        primary,
+        protocols: protocols_view(input, &figures.protocols),
         title: "Laminated shale: DEM reproduction against the laboratory and the paper's PFC2D",
         subtitle: format!(
             "{} UCS and {} point-load specimens, each simulated by its own bonded-disc twin; \
@@ -572,14 +826,26 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         table7,
         by_orientation,
         table8,
-        fig17_ours: figures.fig17_ours.as_ref().map(|r| r.svg.clone()),
-        fig17_ours_missing: "the simulated UCS values give no statistics (too few or no spread)"
-            .to_string(),
-        fig17_paper: figures.fig17_paper.as_ref().map(|r| r.svg.clone()),
-        fig17_paper_missing: "fewer than two specimens have a paper PFC2D value".to_string(),
+        fig17_ours: scatter_view(
+            figures.fig17_ours.as_ref(),
+            "the simulated UCS values give no statistics (too few or no spread)",
+            "This study: lab UCS against our DEM twin of each specimen.".to_string(),
+        ),
+        fig17_paper: scatter_view(
+            figures.fig17_paper.as_ref(),
+            "fewer than two specimens have a paper PFC2D value",
+            "The paper's Table 8: lab UCS against its PFC2D result, redrawn the same way on \
+             the same axes."
+                .to_string(),
+        ),
         point_load,
-        pl_scatter: figures.point_load.as_ref().map(|r| r.svg.clone()),
-        pl_scatter_missing: "the point-load values give no statistics".to_string(),
+        pl_scatter: scatter_view(
+            figures.point_load.as_ref(),
+            "the point-load values give no statistics",
+            "Point-load failure load, lab against simulated; markers, lines and statistics as \
+             in Figure 17."
+                .to_string(),
+        ),
         curves,
         curves_missing: curves_missing.join(", "),
         pictures,

@@ -25,13 +25,13 @@ pub use figures::{LineFit, RenderedScatter, ScatterPoint, ScatterSummary};
 pub use html::{PAPER_TITLE, TEMPLATE};
 pub use model::{
     Anisotropy, AnisotropyRatio, CalibratedParameter, Calibration, CalibrationIteration,
-    CalibrationTarget, Curve, GroupStats, MicroParameter, PaperNumbers, Picture, PlRow,
-    PrintedTable7, Provenance, ReportInput, StudyStats, TestKind, UcsRow,
+    CalibrationTarget, Curve, GroupStats, Loo, MicroParameter, PaperNumbers, Picture, PlRow,
+    PrintedTable7, Protocol, ProtocolKind, Provenance, ReportInput, StudyStats, TestKind, UcsRow,
 };
-pub use summary::{Summary, SummaryProvenance, SUMMARY_FILE};
+pub use summary::{Summary, SummaryProtocol, SummaryProvenance, SUMMARY_FILE};
 
 use crate::data::Orientation;
-use figures::{scatter, scatter_axis_max, ScatterSpec};
+use figures::{scatter, scatter_axis_max, scatter_with_loo, ScatterSpec};
 use format::fixed;
 
 /// File name of the HTML report inside the report directory.
@@ -59,9 +59,20 @@ pub(crate) struct PictureFigure {
     pub(crate) caption: String,
 }
 
+/// Figure 17 of one protocol.
+#[derive(Clone, Debug)]
+pub(crate) struct ProtocolFigure {
+    /// File name inside `figures/` (`figure17_<key>.svg`).
+    pub(crate) file: String,
+    /// The scatter, `None` when its points give no statistics.
+    pub(crate) fig17: Option<RenderedScatter>,
+}
+
 /// All figures of a report, drawn once and used by the HTML, the SVG files and the tables.
 #[derive(Clone, Debug)]
 pub(crate) struct Figures {
+    /// Figure 17 of each protocol, in the order of `ReportInput::protocols`.
+    pub(crate) protocols: Vec<ProtocolFigure>,
     pub(crate) fig17_ours: Option<RenderedScatter>,
     pub(crate) fig17_paper: Option<RenderedScatter>,
     pub(crate) point_load: Option<RenderedScatter>,
@@ -83,17 +94,75 @@ fn file_stem(id: &str) -> String {
         .collect()
 }
 
-fn draw_figures(input: &ReportInput) -> Result<Figures> {
-    let ours: Vec<ScatterPoint> = input
-        .ucs
-        .iter()
-        .map(|r| ScatterPoint {
+/// Lab vs simulated UCS points of some rows, the simulated value taken by `sim`.
+fn ucs_points(rows: &[UcsRow], sim: impl Fn(usize, &UcsRow) -> f64) -> Vec<ScatterPoint> {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| ScatterPoint {
             sample_id: r.sample_id.clone(),
             orientation: r.orientation,
             lab: r.lab_mpa,
-            sim: r.sim_mpa,
+            sim: sim(i, r),
         })
-        .collect();
+        .collect()
+}
+
+/// Figure 17 of a set of UCS rows (ours, or one protocol's): lab against simulated, with the
+/// leave-one-out predictions as a second series when given (aligned with `rows`).
+fn fig17_panel(
+    title: &str,
+    y_label: &str,
+    rows: &[UcsRow],
+    loo: Option<&[f64]>,
+    axis_max: f64,
+) -> Result<Option<RenderedScatter>> {
+    let points = ucs_points(rows, |_, r| r.sim_mpa);
+    let loo_points = loo.map(|v| ucs_points(rows, |i, _| v[i]));
+    scatter_with_loo(
+        &ScatterSpec {
+            title,
+            x_label: "lab UCS (MPa)",
+            y_label,
+            axis_max,
+            decimals: 3,
+        },
+        &points,
+        loo_points.as_deref(),
+    )
+}
+
+/// Figure 17 of every protocol, on one scale so they can be compared by eye.
+fn draw_protocol_figures(protocols: &[Protocol]) -> Result<Vec<ProtocolFigure>> {
+    let axis_max = scatter_axis_max(protocols.iter().flat_map(|p| {
+        let loo = p
+            .loo
+            .as_ref()
+            .map(|l| l.ucs_sim_mpa.as_slice())
+            .unwrap_or(&[]);
+        p.ucs
+            .iter()
+            .flat_map(|r| [r.lab_mpa, r.sim_mpa])
+            .chain(loo.iter().copied())
+    }));
+    protocols
+        .iter()
+        .map(|p| {
+            let title = format!("{} ({}): lab vs DEM UCS", p.title, p.kind.as_str());
+            let y_label = match p.kind {
+                ProtocolKind::Prediction => "simulated UCS, predicted (MPa)",
+                ProtocolKind::Fit => "simulated UCS, fitted (MPa)",
+            };
+            let loo = p.loo.as_ref().map(|l| l.ucs_sim_mpa.as_slice());
+            Ok(ProtocolFigure {
+                file: format!("figure17_{}.svg", p.key),
+                fig17: fig17_panel(&title, y_label, &p.ucs, loo, axis_max)?,
+            })
+        })
+        .collect()
+}
+
+fn draw_figures(input: &ReportInput) -> Result<Figures> {
+    let ours = ucs_points(&input.ucs, |_, r| r.sim_mpa);
     let paper: Vec<ScatterPoint> = input
         .ucs
         .iter()
@@ -108,15 +177,12 @@ fn draw_figures(input: &ReportInput) -> Result<Figures> {
         .collect();
     // One scale for both panels of Figure 17, so they can be compared by eye.
     let ucs_max = scatter_axis_max(ours.iter().chain(&paper).flat_map(|p| [p.lab, p.sim]));
-    let fig17_ours = scatter(
-        &ScatterSpec {
-            title: "This study: lab vs DEM UCS",
-            x_label: "lab UCS (MPa)",
-            y_label: "simulated UCS, our DEM (MPa)",
-            axis_max: ucs_max,
-            decimals: 3,
-        },
-        &ours,
+    let fig17_ours = fig17_panel(
+        "This study: lab vs DEM UCS",
+        "simulated UCS, our DEM (MPa)",
+        &input.ucs,
+        None,
+        ucs_max,
     )?;
     let fig17_paper = scatter(
         &ScatterSpec {
@@ -211,6 +277,7 @@ fn draw_figures(input: &ReportInput) -> Result<Figures> {
         None => None,
     };
     Ok(Figures {
+        protocols: draw_protocol_figures(&input.protocols)?,
         fig17_ours,
         fig17_paper,
         point_load,
@@ -240,6 +307,11 @@ pub fn render_files(input: &ReportInput) -> Result<Vec<OutFile>> {
             out.push(fig(name, &r.svg));
         }
     }
+    for p in &figures.protocols {
+        if let Some(r) = &p.fig17 {
+            out.push(fig(&p.file, &r.svg));
+        }
+    }
     for c in &figures.curves {
         out.push(fig(&c.file, &c.svg));
     }
@@ -263,6 +335,16 @@ pub fn render_files(input: &ReportInput) -> Result<Vec<OutFile>> {
         path: PathBuf::from(INDEX_FILE),
         bytes: html::render(input, &figures)?.into_bytes(),
     });
+    let mut paths = BTreeSet::new();
+    for f in &out {
+        if !paths.insert(&f.path) {
+            return Err(ReportError::Invalid(format!(
+                "two report files would be named {} (a protocol key clashing with a fixed \
+                 file name?)",
+                f.path.display()
+            )));
+        }
+    }
     Ok(out)
 }
 

@@ -520,74 +520,207 @@ fn check_unique<'a>(what: &str, ids: impl Iterator<Item = &'a str>) -> Result<()
     Ok(())
 }
 
+/// Finite numbers and unique specimens in a set of rows; `ctx` prefixes every message
+/// (empty for the top level, `protocol 'rock': ` for a protocol).
+fn check_rows(ctx: &str, ucs: &[UcsRow], point_load: &[PlRow]) -> Result<(), ReportError> {
+    check_unique(
+        &format!("{ctx}ucs"),
+        ucs.iter().map(|r| r.sample_id.as_str()),
+    )?;
+    check_unique(
+        &format!("{ctx}point_load"),
+        point_load.iter().map(|r| r.sample_id.as_str()),
+    )?;
+    for r in ucs {
+        let id = &r.sample_id;
+        check_finite(&format!("{ctx}ucs {id} lab_mpa"), r.lab_mpa)?;
+        check_finite(&format!("{ctx}ucs {id} sim_mpa"), r.sim_mpa)?;
+        check_finite(&format!("{ctx}ucs {id} sim_e_mpa"), r.sim_e_mpa)?;
+        if let Some(p) = r.paper_pfc_mpa {
+            check_finite(&format!("{ctx}ucs {id} paper_pfc_mpa"), p)?;
+        }
+        if let Some(e) = r.lab_e_mpa {
+            check_finite(&format!("{ctx}ucs {id} lab_e_mpa"), e)?;
+        }
+    }
+    for r in point_load {
+        let id = &r.sample_id;
+        check_finite(
+            &format!("{ctx}point_load {id} lab_force_kn"),
+            r.lab_force_kn,
+        )?;
+        check_finite(
+            &format!("{ctx}point_load {id} sim_force_kn"),
+            r.sim_force_kn,
+        )?;
+        check_finite(
+            &format!("{ctx}point_load {id} lab_is50_mpa"),
+            r.lab_is50_mpa,
+        )?;
+        check_finite(
+            &format!("{ctx}point_load {id} sim_is50_mpa"),
+            r.sim_is50_mpa,
+        )?;
+    }
+    Ok(())
+}
+
+/// Check that `given` is [`StudyStats::compute`] of the rows. `what` names the statistics
+/// (`stats`, `loo.stats`) and `rows` the values they must come from (`the rows`).
+fn check_study_stats(
+    ctx: &str,
+    what: &str,
+    given: &StudyStats,
+    ucs: &[UcsRow],
+    point_load: &[PlRow],
+    rows: &str,
+) -> Result<(), ReportError> {
+    let recomputed = StudyStats::compute(ucs, point_load)
+        .map_err(|e| ReportError::Invalid(format!("{ctx}statistics of {rows}: {e}")))?;
+    for (test, given, expected) in [
+        ("ucs", &given.ucs, &recomputed.ucs),
+        ("point_load", &given.point_load, &recomputed.point_load),
+    ] {
+        if !same_stats(given, expected) {
+            return Err(ReportError::Invalid(format!(
+                "{ctx}{what}.{test} does not match {rows}: given {given:?}, {rows} give \
+                 {expected:?}"
+            )));
+        }
+    }
+    for g in &given.by_orientation {
+        let Some(expected) = recomputed
+            .by_orientation
+            .iter()
+            .find(|e| e.test == g.test && e.orientation == g.orientation)
+        else {
+            continue;
+        };
+        let agrees = g.n == expected.n
+            && match (&g.stats, &expected.stats) {
+                (Some(a), Some(b)) => same_stats(a, b),
+                (None, None) => true,
+                _ => false,
+            };
+        if !agrees {
+            return Err(ReportError::Invalid(format!(
+                "{ctx}{what}.by_orientation {} {} does not match {rows}",
+                g.test.as_str(),
+                g.orientation
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Whether two sets of study statistics agree (to rounding).
+fn same_study_stats(a: &StudyStats, b: &StudyStats) -> bool {
+    let same_group = |x: &GroupStats, y: &GroupStats| {
+        x.test == y.test
+            && x.orientation == y.orientation
+            && x.n == y.n
+            && match (&x.stats, &y.stats) {
+                (Some(p), Some(q)) => same_stats(p, q),
+                (None, None) => true,
+                _ => false,
+            }
+    };
+    same_stats(&a.ucs, &b.ucs)
+        && same_stats(&a.point_load, &b.point_load)
+        && a.by_orientation.len() == b.by_orientation.len()
+        && a.by_orientation
+            .iter()
+            .zip(&b.by_orientation)
+            .all(|(x, y)| same_group(x, y))
+}
+
+/// Where two row lists first differ, in words; `None` when they are equal.
+fn first_difference<T: PartialEq + std::fmt::Debug>(
+    what: &str,
+    a: &[T],
+    b: &[T],
+) -> Option<String> {
+    if a.len() != b.len() {
+        return Some(format!("{} {what} rows against {}", a.len(), b.len()));
+    }
+    a.iter()
+        .zip(b)
+        .position(|(x, y)| x != y)
+        .map(|i| format!("{what} row {}: {:?} against {:?}", i + 1, a[i], b[i]))
+}
+
+impl ProtocolKind {
+    /// The snake_case name used in files and serde (`prediction`, `fit`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ProtocolKind::Prediction => "prediction",
+            ProtocolKind::Fit => "fit",
+        }
+    }
+
+    /// What the kind means for the protocol's R2, in words for the report.
+    pub fn meaning(self) -> &'static str {
+        match self {
+            ProtocolKind::Prediction => "not fitted to the values it is compared with",
+            ProtocolKind::Fit => "fitted to these very values: not a prediction",
+        }
+    }
+}
+
+impl Protocol {
+    /// The protocol's rows with each simulated value replaced by its leave-one-out
+    /// prediction; `None` without LOO or when the lengths do not match.
+    pub fn loo_rows(&self) -> Option<(Vec<UcsRow>, Vec<PlRow>)> {
+        let loo = self.loo.as_ref()?;
+        if loo.ucs_sim_mpa.len() != self.ucs.len() || loo.pl_sim_kn.len() != self.point_load.len() {
+            return None;
+        }
+        let ucs = self
+            .ucs
+            .iter()
+            .zip(&loo.ucs_sim_mpa)
+            .map(|(r, s)| UcsRow {
+                sim_mpa: *s,
+                ..r.clone()
+            })
+            .collect();
+        let point_load = self
+            .point_load
+            .iter()
+            .zip(&loo.pl_sim_kn)
+            .map(|(r, s)| PlRow {
+                sim_force_kn: *s,
+                ..r.clone()
+            })
+            .collect();
+        Some((ucs, point_load))
+    }
+}
+
+/// Whether a protocol key can name files and anchors as it is.
+fn valid_key(key: &str) -> bool {
+    !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
 impl ReportInput {
     /// Check that the input can be reported without contradicting itself: finite numbers,
     /// unique specimens, curves that pair up, statistics and anisotropy equal to what the
-    /// rows give, calibration hits consistent with their tolerances.
+    /// rows give, calibration hits consistent with their tolerances, and protocols that
+    /// agree with their rows, their leave-one-out predictions and the top level.
     pub fn validate(&self) -> Result<(), ReportError> {
-        check_unique("ucs", self.ucs.iter().map(|r| r.sample_id.as_str()))?;
-        check_unique(
-            "point_load",
-            self.point_load.iter().map(|r| r.sample_id.as_str()),
-        )?;
         check_finite("provenance.wall_time_s", self.provenance.wall_time_s)?;
-        for r in &self.ucs {
-            let id = &r.sample_id;
-            check_finite(&format!("ucs {id} lab_mpa"), r.lab_mpa)?;
-            check_finite(&format!("ucs {id} sim_mpa"), r.sim_mpa)?;
-            check_finite(&format!("ucs {id} sim_e_mpa"), r.sim_e_mpa)?;
-            if let Some(p) = r.paper_pfc_mpa {
-                check_finite(&format!("ucs {id} paper_pfc_mpa"), p)?;
-            }
-            if let Some(e) = r.lab_e_mpa {
-                check_finite(&format!("ucs {id} lab_e_mpa"), e)?;
-            }
-        }
-        for r in &self.point_load {
-            let id = &r.sample_id;
-            check_finite(&format!("point_load {id} lab_force_kn"), r.lab_force_kn)?;
-            check_finite(&format!("point_load {id} sim_force_kn"), r.sim_force_kn)?;
-            check_finite(&format!("point_load {id} lab_is50_mpa"), r.lab_is50_mpa)?;
-            check_finite(&format!("point_load {id} sim_is50_mpa"), r.sim_is50_mpa)?;
-        }
-        let recomputed = StudyStats::compute(&self.ucs, &self.point_load)
-            .map_err(|e| ReportError::Invalid(format!("statistics of the rows: {e}")))?;
-        for (what, given, expected) in [
-            ("stats.ucs", &self.stats.ucs, &recomputed.ucs),
-            (
-                "stats.point_load",
-                &self.stats.point_load,
-                &recomputed.point_load,
-            ),
-        ] {
-            if !same_stats(given, expected) {
-                return Err(ReportError::Invalid(format!(
-                    "{what} does not match the rows: given {given:?}, the rows give {expected:?}"
-                )));
-            }
-        }
-        for g in &self.stats.by_orientation {
-            let Some(expected) = recomputed
-                .by_orientation
-                .iter()
-                .find(|e| e.test == g.test && e.orientation == g.orientation)
-            else {
-                continue;
-            };
-            let agrees = g.n == expected.n
-                && match (&g.stats, &expected.stats) {
-                    (Some(a), Some(b)) => same_stats(a, b),
-                    (None, None) => true,
-                    _ => false,
-                };
-            if !agrees {
-                return Err(ReportError::Invalid(format!(
-                    "stats.by_orientation {} {} does not match the rows",
-                    g.test.as_str(),
-                    g.orientation
-                )));
-            }
-        }
+        check_rows("", &self.ucs, &self.point_load)?;
+        check_study_stats(
+            "",
+            "stats",
+            &self.stats,
+            &self.ucs,
+            &self.point_load,
+            "the rows",
+        )?;
         let anisotropy = Anisotropy::compute(&self.ucs, &self.point_load)?;
         for (what, a, b) in [
             ("ucs", &self.anisotropy.ucs, &anisotropy.ucs),
@@ -658,6 +791,109 @@ impl ReportInput {
                 check_finite(
                     &format!("calibration objective at iteration {}", it.iteration),
                     it.objective,
+                )?;
+            }
+        }
+        self.validate_protocols()
+    }
+
+    /// The protocol part of [`ReportInput::validate`].
+    fn validate_protocols(&self) -> Result<(), ReportError> {
+        let mut keys = std::collections::BTreeSet::new();
+        for (i, p) in self.protocols.iter().enumerate() {
+            if !valid_key(&p.key) {
+                return Err(ReportError::Invalid(format!(
+                    "protocol {} (\"{}\"): key '{}' must be non-empty ASCII letters, digits, \
+                     '-' or '_' (it names files and anchors)",
+                    i + 1,
+                    p.title,
+                    p.key
+                )));
+            }
+            if !keys.insert(p.key.as_str()) {
+                return Err(ReportError::Invalid(format!(
+                    "protocol '{}' appears more than once (keys must be unique)",
+                    p.key
+                )));
+            }
+            let ctx = format!("protocol '{}': ", p.key);
+            check_rows(&ctx, &p.ucs, &p.point_load)?;
+            // The lab side is the same whatever the protocol.
+            for r in &p.ucs {
+                if let Some(top) = self.ucs.iter().find(|t| t.sample_id == r.sample_id) {
+                    if top.orientation != r.orientation || !same(top.lab_mpa, r.lab_mpa) {
+                        return Err(ReportError::Invalid(format!(
+                            "{ctx}ucs {} has lab {} MPa, {} but the top-level row has {} MPa, {}",
+                            r.sample_id, r.lab_mpa, r.orientation, top.lab_mpa, top.orientation
+                        )));
+                    }
+                }
+            }
+            for r in &p.point_load {
+                if let Some(top) = self.point_load.iter().find(|t| t.sample_id == r.sample_id) {
+                    if top.orientation != r.orientation || !same(top.lab_force_kn, r.lab_force_kn) {
+                        return Err(ReportError::Invalid(format!(
+                            "{ctx}point_load {} has lab {} kN, {} but the top-level row has {} \
+                             kN, {}",
+                            r.sample_id,
+                            r.lab_force_kn,
+                            r.orientation,
+                            top.lab_force_kn,
+                            top.orientation
+                        )));
+                    }
+                }
+            }
+            if i == 0 {
+                let differs = first_difference("ucs", &p.ucs, &self.ucs)
+                    .or_else(|| first_difference("point_load", &p.point_load, &self.point_load));
+                if let Some(d) = differs {
+                    return Err(ReportError::Invalid(format!(
+                        "{ctx}the first protocol is the primary one and must equal the top-level \
+                         ucs, point_load and stats, but it differs from the top level: {d}"
+                    )));
+                }
+                if !same_study_stats(&p.stats, &self.stats) {
+                    return Err(ReportError::Invalid(format!(
+                        "{ctx}the first protocol is the primary one, but its stats differ from \
+                         the top-level stats"
+                    )));
+                }
+            }
+            check_study_stats(&ctx, "stats", &p.stats, &p.ucs, &p.point_load, "its rows")?;
+            if let Some(loo) = &p.loo {
+                for (what, n_values, n_rows, unit) in [
+                    ("loo.ucs_sim_mpa", loo.ucs_sim_mpa.len(), p.ucs.len(), "UCS"),
+                    (
+                        "loo.pl_sim_kn",
+                        loo.pl_sim_kn.len(),
+                        p.point_load.len(),
+                        "point-load",
+                    ),
+                ] {
+                    if n_values != n_rows {
+                        return Err(ReportError::Invalid(format!(
+                            "{ctx}{what} has {n_values} values but the protocol has {n_rows} \
+                             {unit} rows"
+                        )));
+                    }
+                }
+                for (r, x) in p.ucs.iter().zip(&loo.ucs_sim_mpa) {
+                    check_finite(&format!("{ctx}loo.ucs_sim_mpa of {}", r.sample_id), *x)?;
+                }
+                for (r, x) in p.point_load.iter().zip(&loo.pl_sim_kn) {
+                    check_finite(&format!("{ctx}loo.pl_sim_kn of {}", r.sample_id), *x)?;
+                }
+                let (ucs, point_load) = p.loo_rows().ok_or_else(|| {
+                    ReportError::Invalid(format!("{ctx}leave-one-out values do not pair up"))
+                })?;
+                check_study_stats(
+                    &ctx,
+                    "loo.stats",
+                    &loo.stats,
+                    &ucs,
+                    &point_load,
+                    "the leave-one-out predictions",
                 )?;
             }
         }

@@ -3,7 +3,7 @@
 //! Its first fields are, in this order and with exactly these names: `provenance`
 //! (`config_sha256`, `git_commit`, `seed`), `ucs`, `point_load`, `stats` (`ucs`,
 //! `point_load`, each `n, lab_mean, lab_sd, sim_mean, sim_sd, r2, pearson_r2, rmse, bias`)
-//! and `audit`; others follow. It holds nothing that changes between two runs of the same
+//! and `audit`; others follow (`protocols` last, empty when the run computed none). It holds nothing that changes between two runs of the same
 //! configuration and code (no wall time, no date), so such runs give the same file.
 
 use std::path::Path;
@@ -13,7 +13,9 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::Finding;
 
 use super::error::{ReportError, Result};
-use super::model::{Anisotropy, PaperNumbers, PlRow, ReportInput, StudyStats, UcsRow};
+use super::model::{
+    Anisotropy, PaperNumbers, PlRow, ProtocolKind, ReportInput, StudyStats, UcsRow,
+};
 
 /// File name of the summary inside the report directory.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -27,6 +29,23 @@ pub struct SummaryProvenance {
     pub git_commit: String,
     /// Master random seed.
     pub seed: u64,
+}
+
+/// The agreement of one protocol, in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SummaryProtocol {
+    /// The protocol's key (`published`, `rock`, `specimen`).
+    pub key: String,
+    /// Prediction or fit (a fit's R2 is not predictive skill).
+    pub kind: ProtocolKind,
+    /// R2 about the 1:1 line of UCS, lab vs simulated.
+    pub r2_ucs: f64,
+    /// R2 about the 1:1 line of the point-load failure force, lab vs simulated.
+    pub r2_pl: f64,
+    /// The same for the leave-one-out predictions of UCS, `null` without them.
+    pub loo_r2_ucs: Option<f64>,
+    /// The same for the leave-one-out predictions of point load, `null` without them.
+    pub loo_r2_pl: Option<f64>,
 }
 
 /// The content of `summary.json`.
@@ -46,6 +65,10 @@ pub struct Summary {
     pub anisotropy: Anisotropy,
     /// The paper's own numbers (printed and recomputed).
     pub paper: PaperNumbers,
+    /// Every protocol of the run, in order (the first is the primary one, whose rows and
+    /// statistics are the ones above); empty when the run computed none.
+    #[serde(default)]
+    pub protocols: Vec<SummaryProtocol>,
 }
 
 impl Summary {
@@ -63,6 +86,18 @@ impl Summary {
             audit: input.audit.clone(),
             anisotropy: input.anisotropy.clone(),
             paper: input.paper.clone(),
+            protocols: input
+                .protocols
+                .iter()
+                .map(|p| SummaryProtocol {
+                    key: p.key.clone(),
+                    kind: p.kind,
+                    r2_ucs: p.stats.ucs.r2,
+                    r2_pl: p.stats.point_load.r2,
+                    loo_r2_ucs: p.loo.as_ref().map(|l| l.stats.ucs.r2),
+                    loo_r2_pl: p.loo.as_ref().map(|l| l.stats.point_load.r2),
+                })
+                .collect(),
         }
     }
 

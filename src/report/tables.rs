@@ -5,9 +5,9 @@
 
 use crate::data::Orientation;
 
-use super::figures::RenderedScatter;
+use super::figures::ScatterSummary;
 use super::format::{csv_num, csv_opt};
-use super::model::{ReportInput, TestKind};
+use super::model::{PlRow, Protocol, ReportInput, StudyStats, TestKind, UcsRow};
 use super::Figures;
 
 /// A CSV table in memory.
@@ -90,17 +90,211 @@ fn stats_cells(st: &crate::analysis::Stats) -> Vec<String> {
     ]
 }
 
-fn fit_row(figure: &str, x: &str, y: &str, r: &RenderedScatter) -> Vec<String> {
+fn fit_row(figure: &str, x: &str, y: &str, r: &ScatterSummary) -> Vec<String> {
     vec![
         s(figure),
         s(x),
         s(y),
-        r.summary.stats.n.to_string(),
-        csv_num(r.summary.fit.slope),
-        csv_num(r.summary.fit.intercept),
-        csv_num(r.summary.stats.r2),
-        csv_num(r.summary.stats.pearson_r2),
+        r.stats.n.to_string(),
+        csv_num(r.fit.slope),
+        csv_num(r.fit.intercept),
+        csv_num(r.stats.r2),
+        csv_num(r.stats.pearson_r2),
     ]
+}
+
+/// Columns of a statistics table after `test, orientation, unit`.
+fn stats_header(lead: &[&'static str]) -> Vec<&'static str> {
+    let mut header = lead.to_vec();
+    header.extend(["test", "orientation", "unit"]);
+    header.extend(STATS_COLUMNS);
+    header.push("unavailable");
+    header
+}
+
+/// Statistics per test (all specimens, then per orientation), one row each.
+fn stats_rows(st: &StudyStats) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    for (test, unit, all) in [
+        (TestKind::Ucs, "MPa", &st.ucs),
+        (TestKind::PointLoad, "kN", &st.point_load),
+    ] {
+        let mut row = vec![s(test.as_str()), s("all"), s(unit)];
+        row.extend(stats_cells(all));
+        row.push(String::new());
+        rows.push(row);
+        for g in st.by_orientation.iter().filter(|g| g.test == test) {
+            let mut row = vec![s(test.as_str()), orientation(g.orientation), s(unit)];
+            match &g.stats {
+                Some(x) => row.extend(stats_cells(x)),
+                None => {
+                    row.push(g.n.to_string());
+                    row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len() - 1));
+                }
+            }
+            row.push(g.unavailable.clone().unwrap_or_default());
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+/// Table 8: UCS per specimen, with the leave-one-out prediction of each (aligned with
+/// `rows`) when given.
+fn table8(name: &str, rows: &[UcsRow], loo: Option<&[f64]>) -> CsvTable {
+    let mut header = vec![
+        "sample_id",
+        "orientation",
+        "lab_mpa",
+        "sim_mpa",
+        "sim_minus_lab_mpa",
+        "sim_relative_error",
+    ];
+    if loo.is_some() {
+        header.extend(["loo_sim_mpa", "loo_minus_lab_mpa", "loo_relative_error"]);
+    }
+    header.extend([
+        "paper_pfc_mpa",
+        "paper_pfc_minus_lab_mpa",
+        "lab_e_mpa",
+        "sim_e_mpa",
+    ]);
+    let mut t8 = CsvTable::new(name, &header);
+    for (i, r) in rows.iter().enumerate() {
+        let mut row = vec![
+            r.sample_id.clone(),
+            orientation(r.orientation),
+            csv_num(r.lab_mpa),
+            csv_num(r.sim_mpa),
+            csv_num(r.sim_mpa - r.lab_mpa),
+            csv_num((r.sim_mpa - r.lab_mpa) / r.lab_mpa),
+        ];
+        if let Some(loo) = loo {
+            let x = loo[i];
+            row.extend([
+                csv_num(x),
+                csv_num(x - r.lab_mpa),
+                csv_num((x - r.lab_mpa) / r.lab_mpa),
+            ]);
+        }
+        row.extend([
+            csv_opt(r.paper_pfc_mpa),
+            csv_opt(r.paper_pfc_mpa.map(|p| p - r.lab_mpa)),
+            csv_opt(r.lab_e_mpa),
+            csv_num(r.sim_e_mpa),
+        ]);
+        t8.push(row);
+    }
+    t8
+}
+
+/// Point load per specimen, with the leave-one-out prediction of each failure load (aligned
+/// with `rows`) when given.
+fn point_load_table(name: &str, rows: &[PlRow], loo: Option<&[f64]>) -> CsvTable {
+    let mut header = vec![
+        "sample_id",
+        "orientation",
+        "lab_force_kn",
+        "sim_force_kn",
+        "sim_force_relative_error",
+    ];
+    if loo.is_some() {
+        header.extend(["loo_sim_force_kn", "loo_force_relative_error"]);
+    }
+    header.extend(["lab_is50_mpa", "sim_is50_mpa"]);
+    let mut pl = CsvTable::new(name, &header);
+    for (i, r) in rows.iter().enumerate() {
+        let mut row = vec![
+            r.sample_id.clone(),
+            orientation(r.orientation),
+            csv_num(r.lab_force_kn),
+            csv_num(r.sim_force_kn),
+            csv_num((r.sim_force_kn - r.lab_force_kn) / r.lab_force_kn),
+        ];
+        if let Some(loo) = loo {
+            let x = loo[i];
+            row.extend([csv_num(x), csv_num((x - r.lab_force_kn) / r.lab_force_kn)]);
+        }
+        row.extend([csv_num(r.lab_is50_mpa), csv_num(r.sim_is50_mpa)]);
+        pl.push(row);
+    }
+    pl
+}
+
+/// `protocols.csv`: one row per protocol, its agreement and that of its leave-one-out
+/// predictions (empty cells without them).
+fn protocols_table(protocols: &[Protocol]) -> CsvTable {
+    let mut t = CsvTable::new(
+        "protocols.csv",
+        &[
+            "key",
+            "title",
+            "kind",
+            "primary",
+            "ucs_n",
+            "ucs_r2",
+            "ucs_loo_r2",
+            "ucs_bias_mpa",
+            "ucs_loo_bias_mpa",
+            "pl_n",
+            "pl_r2",
+            "pl_loo_r2",
+            "pl_bias_kn",
+            "pl_loo_bias_kn",
+        ],
+    );
+    for (i, p) in protocols.iter().enumerate() {
+        let loo = p.loo.as_ref().map(|l| &l.stats);
+        t.push(vec![
+            p.key.clone(),
+            p.title.clone(),
+            s(p.kind.as_str()),
+            (i == 0).to_string(),
+            p.stats.ucs.n.to_string(),
+            csv_num(p.stats.ucs.r2),
+            csv_opt(loo.map(|l| l.ucs.r2)),
+            csv_num(p.stats.ucs.bias),
+            csv_opt(loo.map(|l| l.ucs.bias)),
+            p.stats.point_load.n.to_string(),
+            csv_num(p.stats.point_load.r2),
+            csv_opt(loo.map(|l| l.point_load.r2)),
+            csv_num(p.stats.point_load.bias),
+            csv_opt(loo.map(|l| l.point_load.bias)),
+        ]);
+    }
+    t
+}
+
+/// The tables of each protocol: `protocols.csv`, and per protocol `table8_<key>.csv`,
+/// `point_load_<key>.csv` and `stats_<key>.csv` (its statistics and, when it has them, those
+/// of its leave-one-out predictions). Nothing without protocols.
+fn protocol_tables(protocols: &[Protocol]) -> Vec<CsvTable> {
+    if protocols.is_empty() {
+        return Vec::new();
+    }
+    let mut tables = vec![protocols_table(protocols)];
+    for p in protocols {
+        let loo_ucs = p.loo.as_ref().map(|l| l.ucs_sim_mpa.as_slice());
+        let loo_pl = p.loo.as_ref().map(|l| l.pl_sim_kn.as_slice());
+        tables.push(table8(&format!("table8_{}.csv", p.key), &p.ucs, loo_ucs));
+        tables.push(point_load_table(
+            &format!("point_load_{}.csv", p.key),
+            &p.point_load,
+            loo_pl,
+        ));
+        let mut st = CsvTable::new(&format!("stats_{}.csv", p.key), &stats_header(&["values"]));
+        for (values, stats) in std::iter::once(("simulated", &p.stats))
+            .chain(p.loo.as_ref().map(|l| ("leave-one-out", &l.stats)))
+        {
+            for row in stats_rows(stats) {
+                let mut full = vec![s(values)];
+                full.extend(row);
+                st.push(full);
+            }
+        }
+        tables.push(st);
+    }
+    tables
 }
 
 /// All tables of the report.
@@ -160,90 +354,17 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
     tables.push(t7);
 
     // Statistics per test and orientation.
-    let mut header = vec!["test", "orientation", "unit"];
-    header.extend(STATS_COLUMNS);
-    header.push("unavailable");
-    let mut st = CsvTable::new("stats.csv", &header);
-    for (test, unit, all) in [
-        (TestKind::Ucs, "MPa", &input.stats.ucs),
-        (TestKind::PointLoad, "kN", &input.stats.point_load),
-    ] {
-        let mut row = vec![s(test.as_str()), s("all"), s(unit)];
-        row.extend(stats_cells(all));
-        row.push(String::new());
+    let mut st = CsvTable::new("stats.csv", &stats_header(&[]));
+    for row in stats_rows(&input.stats) {
         st.push(row);
-        for g in input.stats.by_orientation.iter().filter(|g| g.test == test) {
-            let mut row = vec![s(test.as_str()), orientation(g.orientation), s(unit)];
-            match &g.stats {
-                Some(x) => row.extend(stats_cells(x)),
-                None => {
-                    row.push(g.n.to_string());
-                    row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len() - 1));
-                }
-            }
-            row.push(g.unavailable.clone().unwrap_or_default());
-            st.push(row);
-        }
     }
     tables.push(st);
 
     // Table 8: per specimen.
-    let mut t8 = CsvTable::new(
-        "table8_ucs.csv",
-        &[
-            "sample_id",
-            "orientation",
-            "lab_mpa",
-            "sim_mpa",
-            "sim_minus_lab_mpa",
-            "sim_relative_error",
-            "paper_pfc_mpa",
-            "paper_pfc_minus_lab_mpa",
-            "lab_e_mpa",
-            "sim_e_mpa",
-        ],
-    );
-    for r in &input.ucs {
-        t8.push(vec![
-            r.sample_id.clone(),
-            orientation(r.orientation),
-            csv_num(r.lab_mpa),
-            csv_num(r.sim_mpa),
-            csv_num(r.sim_mpa - r.lab_mpa),
-            csv_num((r.sim_mpa - r.lab_mpa) / r.lab_mpa),
-            csv_opt(r.paper_pfc_mpa),
-            csv_opt(r.paper_pfc_mpa.map(|p| p - r.lab_mpa)),
-            csv_opt(r.lab_e_mpa),
-            csv_num(r.sim_e_mpa),
-        ]);
-    }
-    tables.push(t8);
+    tables.push(table8("table8_ucs.csv", &input.ucs, None));
 
     // Point load.
-    let mut pl = CsvTable::new(
-        "point_load.csv",
-        &[
-            "sample_id",
-            "orientation",
-            "lab_force_kn",
-            "sim_force_kn",
-            "sim_force_relative_error",
-            "lab_is50_mpa",
-            "sim_is50_mpa",
-        ],
-    );
-    for r in &input.point_load {
-        pl.push(vec![
-            r.sample_id.clone(),
-            orientation(r.orientation),
-            csv_num(r.lab_force_kn),
-            csv_num(r.sim_force_kn),
-            csv_num((r.sim_force_kn - r.lab_force_kn) / r.lab_force_kn),
-            csv_num(r.lab_is50_mpa),
-            csv_num(r.sim_is50_mpa),
-        ]);
-    }
-    tables.push(pl);
+    tables.push(point_load_table("point_load.csv", &input.point_load, None));
 
     // Fit lines and R2 of the scatter figures.
     let mut fits = CsvTable::new(
@@ -264,7 +385,7 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
             "fig17_ours",
             "lab UCS (MPa)",
             "our DEM UCS (MPa)",
-            r,
+            &r.summary,
         ));
     }
     if let Some(r) = &figures.fig17_paper {
@@ -272,7 +393,7 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
             "fig17_paper",
             "lab UCS (MPa)",
             "paper PFC2D UCS (MPa)",
-            r,
+            &r.summary,
         ));
     }
     if let Some(r) = &figures.point_load {
@@ -280,10 +401,29 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
             "point_load_scatter",
             "lab failure load (kN)",
             "simulated failure load (kN)",
-            r,
+            &r.summary,
         ));
     }
+    for (p, f) in input.protocols.iter().zip(&figures.protocols) {
+        let Some(r) = &f.fig17 else { continue };
+        let figure = f.file.trim_end_matches(".svg");
+        fits.push(fit_row(
+            figure,
+            "lab UCS (MPa)",
+            &format!("{} UCS (MPa)", p.key),
+            &r.summary,
+        ));
+        if let Some(l) = &r.loo_summary {
+            fits.push(fit_row(
+                &format!("{figure} (leave-one-out)"),
+                "lab UCS (MPa)",
+                &format!("{} leave-one-out UCS (MPa)", p.key),
+                l,
+            ));
+        }
+    }
     tables.push(fits);
+    tables.extend(protocol_tables(&input.protocols));
 
     // Anisotropy.
     let mut an = CsvTable::new(

@@ -616,3 +616,459 @@ fn tables_hold_the_numbers_at_full_precision() {
     let fits = String::from_utf8(read(&t.path.join("tables/fit_lines.csv"))).expect("utf-8");
     assert_eq!(fits.lines().count(), 4, "{fits}");
 }
+
+// ---------------------------------------------------------------------------------------
+// Protocols.
+
+/// `lab + a (lab - mean lab) + b` for every value: the R2 about the 1:1 line of such values
+/// against the lab is `1 - a^2 - n b^2 / SS(lab)` and their bias is `b` (test fixture).
+fn affine(lab: &[f64], a: f64, b: f64) -> Vec<f64> {
+    let mean = lab.iter().sum::<f64>() / lab.len() as f64;
+    lab.iter().map(|x| x + a * (x - mean) + b).collect()
+}
+
+/// The R2 that [`affine`] gives, from its formula (not from `Stats`).
+fn affine_r2(lab: &[f64], a: f64, b: f64) -> f64 {
+    let n = lab.len() as f64;
+    let mean = lab.iter().sum::<f64>() / n;
+    let ss: f64 = lab.iter().map(|x| (x - mean) * (x - mean)).sum();
+    1.0 - a * a - n * b * b / ss
+}
+
+/// (UCS a, UCS b, point-load a, point-load b) of one set of fixture values.
+type Affine = (f64, f64, f64, f64);
+
+/// The fixture's protocols: key, kind, simulated values, leave-one-out values.
+const PROTOCOLS: [(&str, ProtocolKind, Affine, Option<Affine>); 3] = [
+    (
+        "published",
+        ProtocolKind::Prediction,
+        (0.6, -1.5, 0.5, 0.05),
+        None,
+    ),
+    (
+        "rock",
+        ProtocolKind::Prediction,
+        (0.2, 0.5, 0.3, 0.0),
+        Some((0.4, -1.0, 0.45, 0.02)),
+    ),
+    (
+        "specimen",
+        ProtocolKind::Fit,
+        (0.1, 0.0, 0.1, 0.0),
+        Some((0.5, -2.0, 0.7, 0.05)),
+    ),
+];
+
+fn lab_ucs(input: &ReportInput) -> Vec<f64> {
+    input.ucs.iter().map(|r| r.lab_mpa).collect()
+}
+
+fn lab_pl(input: &ReportInput) -> Vec<f64> {
+    input.point_load.iter().map(|r| r.lab_force_kn).collect()
+}
+
+/// [`fixture`] with three protocols built with [`affine`] from [`PROTOCOLS`]: `published`
+/// (a prediction without leave-one-out, the primary one, so the top level is its rows),
+/// `rock` (a prediction with leave-one-out) and `specimen` (a fit with leave-one-out).
+pub(crate) fn fixture_with_protocols() -> ReportInput {
+    let mut input = fixture(false);
+    let (lab_u, lab_p) = (lab_ucs(&input), lab_pl(&input));
+    let protocols: Vec<Protocol> = PROTOCOLS
+        .iter()
+        .map(|&(key, kind, (ua, ub, pa, pb), loo)| {
+            let ucs: Vec<UcsRow> = input
+                .ucs
+                .iter()
+                .zip(affine(&lab_u, ua, ub))
+                .map(|(r, sim)| UcsRow {
+                    sim_mpa: sim,
+                    ..r.clone()
+                })
+                .collect();
+            let point_load: Vec<PlRow> = input
+                .point_load
+                .iter()
+                .zip(affine(&lab_p, pa, pb))
+                .map(|(r, sim)| PlRow {
+                    sim_force_kn: sim,
+                    ..r.clone()
+                })
+                .collect();
+            let stats = StudyStats::compute(&ucs, &point_load).expect("protocol stats");
+            let mut p = Protocol {
+                key: key.to_string(),
+                title: format!("Test fixture protocol {key}"),
+                kind,
+                description: format!(
+                    "Test fixture: simulated = lab + a (lab - mean) + b, not a simulation ({key})."
+                ),
+                ucs,
+                point_load,
+                stats,
+                loo: None,
+            };
+            if let Some((la, lb, lpa, lpb)) = loo {
+                let ucs_sim_mpa = affine(&lab_u, la, lb);
+                let pl_sim_kn = affine(&lab_p, lpa, lpb);
+                p.loo = Some(Loo {
+                    method: "Test fixture: made-up leave-one-out values.".to_string(),
+                    ucs_sim_mpa,
+                    pl_sim_kn,
+                    stats: input.stats.clone(),
+                });
+                let (u, l) = p.loo_rows().expect("aligned");
+                if let Some(loo) = p.loo.as_mut() {
+                    loo.stats = StudyStats::compute(&u, &l).expect("LOO stats");
+                }
+            }
+            p
+        })
+        .collect();
+    input.ucs = protocols[0].ucs.clone();
+    input.point_load = protocols[0].point_load.clone();
+    input.stats = protocols[0].stats.clone();
+    input.anisotropy = Anisotropy::compute(&input.ucs, &input.point_load).expect("ratios");
+    input.protocols = protocols;
+    input
+}
+
+/// The text of the cell `data-col="{col}"` in the summary-table row `data-key="{key}"`.
+fn summary_cell(html: &str, key: &str, col: &str) -> String {
+    let start = html
+        .find(&format!("data-key=\"{key}\""))
+        .unwrap_or_else(|| panic!("row {key} missing"));
+    let row = &html[start..start + html[start..].find("</tr>").expect("row ends")];
+    let at = row
+        .find(&format!("data-col=\"{col}\">"))
+        .unwrap_or_else(|| panic!("cell {col} missing in row {key}"));
+    let cell = &row[at + col.len() + 12..];
+    let text = &cell[..cell.find("</td>").expect("cell ends")];
+    text.to_string()
+}
+
+/// A number as the report prints it, read back.
+fn number(text: &str) -> f64 {
+    text.trim()
+        .replace('\u{2212}', "-")
+        .parse()
+        .unwrap_or_else(|e| panic!("'{text}' is not a number: {e}"))
+}
+
+fn index_of(files: &[OutFile]) -> String {
+    let f = files
+        .iter()
+        .find(|f| f.path == Path::new(INDEX_FILE))
+        .expect("index.html");
+    String::from_utf8(f.bytes.clone()).expect("utf-8")
+}
+
+#[test]
+fn fixture_with_protocols_is_valid() {
+    fixture_with_protocols().validate().expect("valid");
+}
+
+#[test]
+fn protocols_render_only_when_present() {
+    let t = TestDir::new("protocols");
+    write_report(&fixture(false), &t.path).expect("without protocols");
+    let without = html_of(&t.path);
+    assert!(!without.contains("id=\"protocols\""));
+    assert!(!without.contains("href=\"#protocols\""));
+    assert!(!without.contains("primary protocol"));
+    assert!(!t.path.join("tables/protocols.csv").exists());
+    let summary = Summary::read(&t.path.join(SUMMARY_FILE)).expect("summary");
+    assert!(summary.protocols.is_empty());
+    let json = fs::read_to_string(t.path.join(SUMMARY_FILE)).expect("summary text");
+    assert!(
+        json.contains("\"protocols\": []"),
+        "an empty array, not absent"
+    );
+
+    let input = fixture_with_protocols();
+    write_report(&input, &t.path).expect("with protocols");
+    let with = html_of(&t.path);
+    assert!(with.contains("<section id=\"protocols\">"));
+    assert!(with.contains("Protocols: does R² = 0.99 reproduce?"));
+    assert!(with.contains("href=\"#protocols\""));
+    for key in ["published", "rock", "specimen"] {
+        assert!(with.contains(&format!("id=\"protocol-{key}\"")), "{key}");
+        for f in [
+            format!("figures/figure17_{key}.svg"),
+            format!("tables/table8_{key}.csv"),
+            format!("tables/point_load_{key}.csv"),
+            format!("tables/stats_{key}.csv"),
+        ] {
+            assert!(t.path.join(&f).is_file(), "{f} missing");
+        }
+    }
+    // The existing sections stay, renumbered after the new one.
+    for id in ["table7", "table8", "fig17", "point-load", "curves", "micro"] {
+        assert!(with.contains(&format!("<section id=\"{id}\">")), "{id}");
+    }
+    assert!(with.contains("<span class=\"num\">6</span>Protocols"));
+    assert!(with.contains("<span class=\"num\">7</span>Stress"));
+    assert!(without.contains("<span class=\"num\">6</span>Stress"));
+    // Inline SVG: 15 as before (with calibration; 14 without) + one Figure 17 per protocol.
+    assert_eq!(without.matches("<svg").count(), 14);
+    assert_eq!(with.matches("<svg").count(), 14 + 3);
+    // Leave-one-out columns only where there are leave-one-out values.
+    let header = |key: &str| {
+        let text =
+            fs::read_to_string(t.path.join(format!("tables/table8_{key}.csv"))).expect("table8");
+        text.lines().next().expect("header").to_string()
+    };
+    assert!(!header("published").contains("loo_sim_mpa"));
+    assert!(header("rock").contains(",loo_sim_mpa,"));
+    assert!(header("specimen").contains(",loo_sim_mpa,"));
+    assert_eq!(
+        header("published"),
+        fs::read_to_string(t.path.join("tables/table8_ucs.csv"))
+            .expect("table8_ucs")
+            .lines()
+            .next()
+            .expect("header"),
+        "the same table as the primary one"
+    );
+    let rock = fs::read_to_string(t.path.join("tables/table8_rock.csv")).expect("rock");
+    let cols: Vec<&str> = rock.lines().next().expect("header").split(',').collect();
+    let loo_col = cols.iter().position(|c| *c == "loo_sim_mpa").expect("loo");
+    let sh1: Vec<&str> = rock.lines().nth(1).expect("SH-1").split(',').collect();
+    assert_eq!(
+        sh1[loo_col].parse::<f64>().expect("number"),
+        input.protocols[1].loo.as_ref().expect("loo").ucs_sim_mpa[0]
+    );
+    // LOO predictions are a second marker series in the figure.
+    let fig = fs::read_to_string(t.path.join("figures/figure17_rock.svg")).expect("svg");
+    assert!(fig.contains("leave-one-out R\u{b2} (1:1 line) = "));
+    assert!(fig.contains("leave-one-out, parallel"));
+    let published = fs::read_to_string(t.path.join("figures/figure17_published.svg")).expect("svg");
+    assert!(!published.contains("leave-one-out"));
+
+    // Back to no protocols: their files go with them.
+    write_report(&fixture(false), &t.path).expect("without again");
+    assert!(!t.path.join("tables/protocols.csv").exists());
+    assert!(!t.path.join("tables/table8_rock.csv").exists());
+    assert!(!t.path.join("figures/figure17_rock.svg").exists());
+}
+
+#[test]
+fn protocol_summary_shows_the_right_r2() {
+    let input = fixture_with_protocols();
+    let files = render_files(&input).expect("render");
+    let html = index_of(&files);
+    let (lab_u, lab_p) = (lab_ucs(&input), lab_pl(&input));
+    for (key, _, (ua, ub, pa, pb), loo) in PROTOCOLS {
+        let check = |col: &str, expected: f64, decimals: i32| {
+            let shown = number(&summary_cell(&html, key, col));
+            let tol = 0.5 * 10f64.powi(-decimals) + 1e-12;
+            assert!(
+                (shown - expected).abs() <= tol,
+                "{key} {col}: shows {shown}, expected {expected}"
+            );
+        };
+        check("ucs_r2", affine_r2(&lab_u, ua, ub), 4);
+        check("pl_r2", affine_r2(&lab_p, pa, pb), 4);
+        check("ucs_bias", ub, 2);
+        check("pl_bias", pb, 3);
+        match loo {
+            Some((la, lb, lpa, lpb)) => {
+                check("ucs_loo_r2", affine_r2(&lab_u, la, lb), 4);
+                check("pl_loo_r2", affine_r2(&lab_p, lpa, lpb), 4);
+            }
+            None => {
+                assert_eq!(summary_cell(&html, key, "ucs_loo_r2"), "\u{2014}");
+                assert_eq!(summary_cell(&html, key, "pl_loo_r2"), "\u{2014}");
+            }
+        }
+    }
+    // A fitted R2 of 0.99 by construction (a = 0.1), far from its leave-one-out R2.
+    assert_eq!(summary_cell(&html, "specimen", "ucs_r2"), "0.9900");
+    // Next to the paper's printed and recomputed R2.
+    assert_eq!(summary_cell(&html, "paper-printed", "ucs_r2"), "0.99");
+    assert_eq!(
+        summary_cell(&html, "paper-recomputed", "ucs_r2"),
+        format!("{:.4}", input.paper.table8_recomputed.r2)
+    );
+
+    // summary.json and protocols.csv have the same numbers at full precision.
+    let file = |name: &str| {
+        let f = files
+            .iter()
+            .find(|f| f.path == Path::new(name))
+            .unwrap_or_else(|| panic!("{name}"));
+        String::from_utf8(f.bytes.clone()).expect("utf-8")
+    };
+    let json: serde_json::Value = serde_json::from_str(&file(SUMMARY_FILE)).expect("json");
+    let listed = json["protocols"].as_array().expect("protocols array");
+    assert_eq!(listed.len(), 3);
+    let csv = file("tables/protocols.csv");
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).expect(name);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
+    for ((key, kind, (ua, ub, pa, pb), loo), (j, line)) in
+        PROTOCOLS.iter().zip(listed.iter().zip(csv.lines().skip(1)))
+    {
+        let mut names: Vec<&String> = j.as_object().expect("object").keys().collect();
+        names.sort();
+        assert_eq!(
+            names,
+            ["key", "kind", "loo_r2_pl", "loo_r2_ucs", "r2_pl", "r2_ucs"]
+        );
+        assert_eq!(j["key"], *key);
+        assert_eq!(j["kind"], kind.as_str());
+        assert!(close(
+            j["r2_ucs"].as_f64().expect("r2"),
+            affine_r2(&lab_u, *ua, *ub)
+        ));
+        assert!(close(
+            j["r2_pl"].as_f64().expect("r2"),
+            affine_r2(&lab_p, *pa, *pb)
+        ));
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[col("key")], *key);
+        assert_eq!(cells[col("kind")], kind.as_str());
+        assert!(close(
+            cells[col("ucs_r2")].parse().expect("r2"),
+            affine_r2(&lab_u, *ua, *ub)
+        ));
+        match loo {
+            Some((la, lb, _, _)) => {
+                let expected = affine_r2(&lab_u, *la, *lb);
+                assert!(close(j["loo_r2_ucs"].as_f64().expect("loo"), expected));
+                assert!(close(
+                    cells[col("ucs_loo_r2")].parse().expect("loo"),
+                    expected
+                ));
+            }
+            None => {
+                assert!(j["loo_r2_ucs"].is_null() && j["loo_r2_pl"].is_null());
+                assert_eq!(cells[col("ucs_loo_r2")], "");
+            }
+        }
+    }
+    // Existing summary fields are unchanged: the top level is the primary protocol.
+    assert_eq!(json["stats"]["ucs"]["n"], 7);
+    assert!(close(
+        json["stats"]["ucs"]["r2"].as_f64().expect("r2"),
+        affine_r2(&lab_u, 0.6, -1.5)
+    ));
+}
+
+#[test]
+fn a_fit_is_labelled_as_a_fit() {
+    let input = fixture_with_protocols();
+    let html = index_of(&render_files(&input).expect("render"));
+    let label = "fitted to these very values: not a prediction";
+    assert!(summary_cell(&html, "specimen", "kind").contains(label));
+    assert!(summary_cell(&html, "specimen", "kind").contains("badge fit"));
+    for key in ["published", "rock"] {
+        let kind = summary_cell(&html, key, "kind");
+        assert!(
+            kind.contains("prediction") && !kind.contains(label),
+            "{key}"
+        );
+    }
+    // The fit's own section says so too, and its figure caption.
+    let at = html
+        .find("id=\"protocol-specimen\"")
+        .expect("specimen section");
+    let section = &html[at..];
+    assert!(section.contains(&format!("Fit: {label}.")));
+    assert!(section.contains(&format!("(fit: {label})")));
+    // The primary protocol is named in the header, with its kind.
+    assert!(html.contains("primary protocol, <a href=\"#protocol-published\">"));
+
+    // With a fit as the primary protocol, the header says the top-level numbers are fitted.
+    let mut fit_first = input.clone();
+    fit_first.protocols.rotate_left(2);
+    let p = &fit_first.protocols[0];
+    fit_first.ucs = p.ucs.clone();
+    fit_first.point_load = p.point_load.clone();
+    fit_first.stats = p.stats.clone();
+    fit_first.anisotropy =
+        Anisotropy::compute(&fit_first.ucs, &fit_first.point_load).expect("ratios");
+    let html = index_of(&render_files(&fit_first).expect("render"));
+    let header = &html[..html
+        .find("<section id=\"provenance\">")
+        .expect("provenance")];
+    assert!(header.contains("primary-note fit"));
+    assert!(header.contains(label));
+}
+
+#[test]
+fn inconsistent_protocols_are_rejected() {
+    let err = |input: &ReportInput| render_files(input).expect_err("inconsistent").to_string();
+
+    // Statistics that do not match the protocol's rows.
+    let mut input = fixture_with_protocols();
+    input.protocols[1].stats.ucs.r2 = 0.99;
+    let e = err(&input);
+    assert!(
+        e.contains("protocol 'rock'") && e.contains("stats.ucs does not match its rows"),
+        "{e}"
+    );
+
+    // A leave-one-out vector of the wrong length.
+    let mut input = fixture_with_protocols();
+    if let Some(l) = input.protocols[2].loo.as_mut() {
+        l.ucs_sim_mpa.pop();
+    }
+    let e = err(&input);
+    assert!(
+        e.contains("protocol 'specimen'") && e.contains("loo.ucs_sim_mpa has 6 values"),
+        "{e}"
+    );
+
+    // Leave-one-out values that do not give their statistics, or are not finite.
+    let mut input = fixture_with_protocols();
+    if let Some(l) = input.protocols[1].loo.as_mut() {
+        l.pl_sim_kn[3] += 0.1;
+    }
+    let e = err(&input);
+    assert!(
+        e.contains("protocol 'rock'") && e.contains("loo.stats.point_load does not match"),
+        "{e}"
+    );
+    let mut input = fixture_with_protocols();
+    if let Some(l) = input.protocols[1].loo.as_mut() {
+        l.ucs_sim_mpa[0] = f64::INFINITY;
+    }
+    assert!(err(&input).contains("loo.ucs_sim_mpa of SH-1 is not finite"));
+
+    // A first protocol that is not the top level (its own statistics consistent).
+    let mut input = fixture_with_protocols();
+    let p = &mut input.protocols[0];
+    p.ucs[0].sim_mpa += 1.0;
+    p.stats = StudyStats::compute(&p.ucs, &p.point_load).expect("stats");
+    let e = err(&input);
+    assert!(
+        e.contains("protocol 'published'") && e.contains("differs from the top level"),
+        "{e}"
+    );
+    let mut input = fixture_with_protocols();
+    input.protocols.swap(0, 1);
+    assert!(err(&input).contains("protocol 'rock'"));
+
+    // Keys: unique, and usable in file names.
+    let mut input = fixture_with_protocols();
+    input.protocols[2].key = "rock".to_string();
+    assert!(err(&input).contains("protocol 'rock' appears more than once"));
+    let mut input = fixture_with_protocols();
+    input.protocols[2].key = "../x".to_string();
+    assert!(err(&input).contains("key '../x'"));
+    let mut input = fixture_with_protocols();
+    input.protocols[2].key = "ucs".to_string();
+    assert!(
+        err(&input).contains("two report files would be named tables/table8_ucs.csv"),
+        "a key clashing with the primary table"
+    );
+
+    // A protocol whose lab side differs from the top level's.
+    let mut input = fixture_with_protocols();
+    let p = &mut input.protocols[1];
+    p.ucs[3].lab_mpa += 1.0;
+    p.stats = StudyStats::compute(&p.ucs, &p.point_load).expect("stats");
+    p.loo = None;
+    assert!(err(&input).contains("protocol 'rock': ucs SH-4 has lab"));
+}
