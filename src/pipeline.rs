@@ -24,6 +24,9 @@ pub struct TwinJob {
     pub sample_id: String,
     pub orientation: Orientation,
     pub seed: u64,
+    /// Specimen-level fit: every strength of the study scaled by this factor.
+    #[serde(default)]
+    pub strength_scale: Option<f64>,
 }
 
 /// A finished twin.
@@ -35,18 +38,41 @@ pub struct Twin {
     pub picture_svg: String,
 }
 
+/// The twins of one protocol and the study they ran from.
+#[derive(Clone, Debug)]
+pub struct ProtocolRun {
+    pub key: &'static str,
+    pub title: String,
+    pub kind: crate::report::model::ProtocolKind,
+    pub description: String,
+    pub study: Study,
+    pub twins: Vec<Twin>,
+}
+
 /// Everything the statistics and the report are computed from.
 #[derive(Clone, Debug)]
 pub struct StudyRun {
     pub lab: LabData,
     pub audit: Vec<Finding>,
+    /// The paper's Tables 5-6 as published (the config's own parameters).
     pub twins: Vec<Twin>,
+    /// Rock-level calibrated prediction and specimen-level fit, when calibration is on.
+    pub calibrated: Option<Calibrated>,
     pub wall_s: f64,
     pub resumed: usize,
 }
 
+/// The calibrated protocols.
+#[derive(Clone, Debug)]
+pub struct Calibrated {
+    pub file: crate::calibrate::CalibratedFile,
+    pub study: Study,
+    pub rock: Vec<Twin>,
+    pub fit: Vec<Twin>,
+}
+
 /// splitmix64: a well-mixed 64-bit hash step.
-fn mix(mut z: u64) -> u64 {
+pub(crate) fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
@@ -79,6 +105,7 @@ pub fn plan(study: &Study, lab: &LabData) -> Vec<TwinJob> {
             sample_id: u.sample_id.clone(),
             orientation: u.orientation,
             seed: twin_seed(study.seed, TestKind::Ucs, &u.sample_id),
+            strength_scale: None,
         });
     }
     for p in &lab.point_load {
@@ -87,6 +114,7 @@ pub fn plan(study: &Study, lab: &LabData) -> Vec<TwinJob> {
             sample_id: p.sample_id.clone(),
             orientation: p.orientation,
             seed: twin_seed(study.seed, TestKind::PointLoad, &p.sample_id),
+            strength_scale: None,
         });
     }
     jobs
@@ -105,7 +133,23 @@ fn twin_file(study: &Study, job: &TwinJob) -> PathBuf {
         TestKind::Ucs => "ucs",
         TestKind::PointLoad => "pl",
     };
-    twin_dir(study).join(format!("{test}-{}-{}.json", job.sample_id, job.seed))
+    let scale = job
+        .strength_scale
+        .map(|s| format!("-s{:016x}", s.to_bits()))
+        .unwrap_or_default();
+    twin_dir(study).join(format!("{test}-{}-{}{scale}.json", job.sample_id, job.seed))
+}
+
+/// The study a job runs: the protocol's, with the job's strength scale applied.
+fn job_study(study: &Study, job: &TwinJob) -> anyhow::Result<Study> {
+    match job.strength_scale {
+        None => Ok(study.clone()),
+        Some(s) => {
+            let mut raw = study.raw.clone();
+            crate::calibrate::scale_strengths(&mut raw, s);
+            Ok(Study::from_raw(raw, &study.config_path, study.config_sha256.clone())?)
+        }
+    }
 }
 
 /// Runs (or resumes) every twin of the plan.
@@ -139,8 +183,9 @@ pub fn run_twins(
                 job.sample_id
             ));
             bar.set_message(job.orientation.as_str().to_string());
+            let job_study = job_study(study, job)?;
             let (outcome, world) = simulate(
-                study,
+                &job_study,
                 job.test,
                 angle_of(job.orientation),
                 true,
@@ -170,17 +215,81 @@ pub fn run_twins(
     Ok((twins, resumed))
 }
 
-/// Lab data, audit and twins.
+/// The lab value a twin is compared with (MPa for UCS, kN for point load) and its simulated
+/// value in the same unit.
+fn lab_and_sim(lab: &LabData, t: &Twin) -> Option<(f64, f64)> {
+    match (&t.outcome.ucs, &t.outcome.point_load) {
+        (Some(u), _) => lab
+            .ucs_row(&t.job.sample_id)
+            .map(|r| (r.ucs_mpa.value, u.ucs / 1e6)),
+        (_, Some(p)) => lab
+            .point_load
+            .iter()
+            .find(|r| r.sample_id == t.job.sample_id)
+            .map(|r| (r.force_kn.value, p.peak_force / 1e3)),
+        _ => None,
+    }
+}
+
+/// Specimen-level fit (the paper's protocol): each specimen's strengths scaled by
+/// lab / simulated of its rock-level twin. Peaks scale with the strengths in the quasi-static
+/// limit (similarity), so one step lands near the lab value; the rerun shows how near.
+pub fn fit_jobs(lab: &LabData, rock: &[Twin]) -> Vec<TwinJob> {
+    rock.iter()
+        .filter_map(|t| {
+            let (l, s) = lab_and_sim(lab, t)?;
+            (s > 0.0).then(|| TwinJob {
+                strength_scale: Some(l / s),
+                ..t.job.clone()
+            })
+        })
+        .collect()
+}
+
+/// Lab data, audit and twins of every protocol the config asks for.
 pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun> {
     let t0 = Instant::now();
     let lab = LabData::load(&study.lab_dir)?;
     let findings = audit(&lab);
     let jobs = plan(study, &lab);
-    let (twins, resumed) = run_twins(study, &jobs, bars)?;
+    let (twins, mut resumed) = run_twins(study, &jobs, bars)?;
+    let settings = study.raw.calibration.clone().unwrap_or_default();
+    let file = match settings.mode.as_str() {
+        "off" => None,
+        "run" => {
+            crate::calibrate::run(study, &lab, bars)?;
+            Some(crate::calibrate::CalibratedFile::read(
+                &settings.file_path(&study.config_path),
+            )?)
+        }
+        "file" => Some(crate::calibrate::CalibratedFile::read(
+            &settings.file_path(&study.config_path),
+        )?),
+        other => anyhow::bail!(
+            "config {}: calibration.mode '{other}': use off, file or run",
+            study.config_path.display()
+        ),
+    };
+    let calibrated = match file {
+        None => None,
+        Some((file, sha)) => {
+            let cal = file.apply(study, &sha)?;
+            let (rock, r1) = run_twins(&cal, &plan(&cal, &lab), bars)?;
+            let (fit, r2) = run_twins(&cal, &fit_jobs(&lab, &rock), bars)?;
+            resumed += r1 + r2;
+            Some(Calibrated {
+                file,
+                study: cal,
+                rock,
+                fit,
+            })
+        }
+    };
     Ok(StudyRun {
         lab,
         audit: findings,
         twins,
+        calibrated,
         wall_s: t0.elapsed().as_secs_f64(),
         resumed,
     })
@@ -320,7 +429,8 @@ fn orientation_mean(v: &[(Orientation, f64)], o: Orientation) -> f64 {
 pub fn discrepancy(
     study: &Study,
     input: &crate::report::model::ReportInput,
-    run: &StudyRun,
+    twins: &[Twin],
+    what: &str,
 ) -> Vec<String> {
     use crate::specimen::MatrixModel;
     let mut out = Vec::new();
@@ -329,7 +439,7 @@ pub fn discrepancy(
         "UCS: our R2 about the 1:1 line is {:.3} against the paper's printed {:.2} (recomputed \
          from its Table 8: {:.4}). Simulated mean {:.3} MPa vs lab {:.3} MPa (bias {:+.3} MPa, \
          RMSE {:.3} MPa). The paper's R2 compares each specimen with a model tuned by hand \
-         until it matched; ours is a prediction from one parameter set, run as published.",
+         until it matched; ours is a prediction from one parameter set ({what}).",
         s.r2,
         input.paper.r2_printed.value,
         input.paper.table8_recomputed.r2,
@@ -388,13 +498,11 @@ pub fn discrepancy(
             (1.0 - 1.0 / kratio) / (3.0 + 1.0 / kratio)
         ));
     }
-    let joints: usize = run
-        .twins
+    let joints: usize = twins
         .iter()
         .map(|t| t.outcome.specimen.bonds.joint_bonds)
         .sum();
-    let all: usize = run
-        .twins
+    let all: usize = twins
         .iter()
         .map(|t| {
             let b = &t.outcome.specimen.bonds;
@@ -420,8 +528,7 @@ pub fn discrepancy(
          load {:.2} in the lab, {:.2} simulated.",
         a.ucs.lab, a.ucs.sim, a.point_load.lab, a.point_load.sim
     ));
-    let ucs_discs: Vec<usize> = run
-        .twins
+    let ucs_discs: Vec<usize> = twins
         .iter()
         .filter(|t| t.outcome.ucs.is_some())
         .map(|t| t.outcome.specimen.particles)
@@ -441,8 +548,7 @@ pub fn discrepancy(
         ucs_discs.iter().min().copied().unwrap_or(0),
         ucs_discs.iter().max().copied().unwrap_or(0),
     ));
-    let invalid = run
-        .twins
+    let invalid = twins
         .iter()
         .filter(|t| t.outcome.point_load.as_ref().is_some_and(|p| !p.valid))
         .count();
@@ -456,65 +562,68 @@ pub fn discrepancy(
     out
 }
 
-/// Assembles the report input from a finished run.
-pub fn report_input(
-    study: &Study,
-    run: &StudyRun,
-) -> anyhow::Result<crate::report::model::ReportInput> {
+/// Rows, curves and pictures of one set of twins.
+struct Rows {
+    ucs: Vec<crate::report::model::UcsRow>,
+    point_load: Vec<crate::report::model::PlRow>,
+    curves: Vec<crate::report::model::Curve>,
+    pictures: Vec<crate::report::model::Picture>,
+}
+
+fn rows(lab: &LabData, twins: &[Twin]) -> anyhow::Result<Rows> {
     use crate::analysis::audit::isrm_is50_mpa;
     use crate::report::model as m;
-    let mut ucs = Vec::new();
-    let mut point_load = Vec::new();
-    let mut curves = Vec::new();
-    let mut pictures = Vec::new();
+    let mut out = Rows {
+        ucs: Vec::new(),
+        point_load: Vec::new(),
+        curves: Vec::new(),
+        pictures: Vec::new(),
+    };
     let mut pictured = std::collections::BTreeSet::new();
-    for t in &run.twins {
+    for t in twins {
         let o = &t.outcome;
         match (&o.ucs, &o.point_load) {
             (Some(u), _) => {
-                let lab = run
-                    .lab
+                let row = lab
                     .ucs_row(&t.job.sample_id)
                     .with_context(|| format!("no lab UCS row {}", t.job.sample_id))?;
-                let paper = run
-                    .lab
+                let paper = lab
                     .paper_pfc
                     .iter()
                     .find(|r| r.sample_id == t.job.sample_id)
                     .map(|r| r.pfc_ucs_mpa.value);
-                ucs.push(m::UcsRow {
+                out.ucs.push(m::UcsRow {
                     sample_id: t.job.sample_id.clone(),
                     orientation: t.job.orientation,
-                    lab_mpa: lab.ucs_mpa.value,
+                    lab_mpa: row.ucs_mpa.value,
                     sim_mpa: u.ucs / 1e6,
                     paper_pfc_mpa: paper,
-                    lab_e_mpa: lab.e_mpa.map(|e| e.value),
+                    lab_e_mpa: row.e_mpa.map(|e| e.value),
                     sim_e_mpa: u.e_tangent / 1e6,
                 });
-                curves.push(m::Curve {
+                out.curves.push(m::Curve {
                     sample_id: t.job.sample_id.clone(),
                     orientation: t.job.orientation,
                     strain: u.curve.iter().map(|c| c[0]).collect(),
                     stress_mpa: u.curve.iter().map(|c| c[1] / 1e6).collect(),
-                    lab_e_mpa: lab.e_mpa.map(|e| e.value),
+                    lab_e_mpa: row.e_mpa.map(|e| e.value),
                 });
             }
             (_, Some(p)) => {
-                let lab = run
-                    .lab
+                let row = lab
                     .point_load
                     .iter()
                     .find(|r| r.sample_id == t.job.sample_id)
                     .with_context(|| format!("no lab point-load row {}", t.job.sample_id))?;
-                point_load.push(m::PlRow {
+                out.point_load.push(m::PlRow {
                     sample_id: t.job.sample_id.clone(),
                     orientation: t.job.orientation,
-                    lab_force_kn: lab.force_kn.value,
+                    lab_force_kn: row.force_kn.value,
                     sim_force_kn: p.peak_force / 1e3,
                     lab_is50_mpa: isrm_is50_mpa(
-                        lab.force_kn.value,
-                        lab.length_mm.value,
-                        lab.width_mm.value,
+                        row.force_kn.value,
+                        row.length_mm.value,
+                        row.width_mm.value,
                     ),
                     sim_is50_mpa: p.is50 / 1e6,
                 });
@@ -527,7 +636,7 @@ pub fn report_input(
             m::TestKind::PointLoad
         };
         if pictured.insert((test, t.job.orientation)) {
-            pictures.push(m::Picture {
+            out.pictures.push(m::Picture {
                 test,
                 orientation: t.job.orientation,
                 svg: t.picture_svg.clone(),
@@ -542,9 +651,202 @@ pub fn report_input(
             });
         }
     }
-    let stats = m::StudyStats::compute(&ucs, &point_load)?;
+    Ok(out)
+}
+
+/// Geometric mean of `xs` (1 when empty).
+fn geo_mean(xs: &[f64]) -> f64 {
+    if xs.is_empty() {
+        return 1.0;
+    }
+    (xs.iter().map(|x| x.ln()).sum::<f64>() / xs.len() as f64).exp()
+}
+
+/// Leave-one-out value of `i` in its group: `f` of the other members' values.
+fn loo_of<T>(
+    items: &[T],
+    group: impl Fn(&T) -> (bool, Orientation),
+    value: impl Fn(&T) -> f64,
+    f: impl Fn(&[f64]) -> f64,
+) -> Vec<f64> {
+    (0..items.len())
+        .map(|i| {
+            let g = group(&items[i]);
+            let others: Vec<f64> = (0..items.len())
+                .filter(|&j| j != i && group(&items[j]) == g)
+                .map(|j| value(&items[j]))
+                .collect();
+            f(&others)
+        })
+        .collect()
+}
+
+/// Leave-one-out of the rock-level calibration. The calibration fits each group mean; without
+/// specimen i the group's target is the mean of the others, and since peaks scale with the
+/// strengths (similarity) the recalibrated model predicts sim_i * mean_others / mean_all.
+fn rock_loo(r: &Rows) -> anyhow::Result<crate::report::model::Loo> {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let ucs_all = |o: Orientation| {
+        mean(&r.ucs.iter().filter(|x| x.orientation == o).map(|x| x.lab_mpa).collect::<Vec<_>>())
+    };
+    let pl_all = |o: Orientation| {
+        mean(&r.point_load.iter().filter(|x| x.orientation == o).map(|x| x.lab_force_kn).collect::<Vec<_>>())
+    };
+    let u_others = loo_of(&r.ucs, |x| (true, x.orientation), |x| x.lab_mpa, mean);
+    let p_others = loo_of(&r.point_load, |x| (false, x.orientation), |x| x.lab_force_kn, mean);
+    let ucs_sim_mpa: Vec<f64> = r
+        .ucs
+        .iter()
+        .zip(&u_others)
+        .map(|(x, o)| x.sim_mpa * o / ucs_all(x.orientation))
+        .collect();
+    let pl_sim_kn: Vec<f64> = r
+        .point_load
+        .iter()
+        .zip(&p_others)
+        .map(|(x, o)| x.sim_force_kn * o / pl_all(x.orientation))
+        .collect();
+    loo_stats(r, ucs_sim_mpa, pl_sim_kn, "Each specimen predicted by the rock-level model \
+        recalibrated without it: its group target becomes the mean of the other specimens of its \
+        test and orientation, and the prediction scales with that target (peaks scale with the \
+        strengths).".to_string())
+}
+
+/// Leave-one-out of the specimen-level fit: specimen i is predicted by its rock-level twin
+/// with the geometric mean of the other specimens' strength scales (same test and
+/// orientation), by similarity.
+fn fit_loo(r: &Rows, rock: &Rows, fit: &[Twin]) -> anyhow::Result<crate::report::model::Loo> {
+    let scale = |id: &str, ucs: bool| {
+        fit.iter()
+            .find(|t| t.job.sample_id == id && (t.outcome.ucs.is_some() == ucs))
+            .and_then(|t| t.job.strength_scale)
+            .unwrap_or(f64::NAN)
+    };
+    let rock_ucs = |id: &str| rock.ucs.iter().find(|x| x.sample_id == id).map(|x| x.sim_mpa);
+    let rock_pl = |id: &str| rock.point_load.iter().find(|x| x.sample_id == id).map(|x| x.sim_force_kn);
+    let u_s = loo_of(&r.ucs, |x| (true, x.orientation), |x| scale(&x.sample_id, true), geo_mean);
+    let p_s = loo_of(&r.point_load, |x| (false, x.orientation), |x| scale(&x.sample_id, false), geo_mean);
+    let ucs_sim_mpa = r
+        .ucs
+        .iter()
+        .zip(&u_s)
+        .map(|(x, s)| rock_ucs(&x.sample_id).map(|v| v * s).unwrap_or(f64::NAN))
+        .collect();
+    let pl_sim_kn = r
+        .point_load
+        .iter()
+        .zip(&p_s)
+        .map(|(x, s)| rock_pl(&x.sample_id).map(|v| v * s).unwrap_or(f64::NAN))
+        .collect();
+    loo_stats(r, ucs_sim_mpa, pl_sim_kn, "Each specimen predicted from the others: its \
+        rock-level twin with the geometric mean of the strength scales fitted to the other \
+        specimens of its test and orientation (peaks scale with the strengths).".to_string())
+}
+
+fn loo_stats(
+    r: &Rows,
+    ucs_sim_mpa: Vec<f64>,
+    pl_sim_kn: Vec<f64>,
+    method: String,
+) -> anyhow::Result<crate::report::model::Loo> {
+    use crate::report::model as m;
+    let ucs: Vec<m::UcsRow> = r
+        .ucs
+        .iter()
+        .zip(&ucs_sim_mpa)
+        .map(|(x, s)| m::UcsRow { sim_mpa: *s, ..x.clone() })
+        .collect();
+    let pl: Vec<m::PlRow> = r
+        .point_load
+        .iter()
+        .zip(&pl_sim_kn)
+        .map(|(x, s)| m::PlRow { sim_force_kn: *s, ..x.clone() })
+        .collect();
+    Ok(m::Loo {
+        method,
+        stats: m::StudyStats::compute(&ucs, &pl)?,
+        ucs_sim_mpa,
+        pl_sim_kn,
+    })
+}
+
+/// The protocols of a run, primary first: the rock-level prediction when calibrated, else
+/// the paper's parameters as published.
+pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
+    use crate::report::model::ProtocolKind;
+    let published = ProtocolRun {
+        key: "published",
+        title: "Paper's Tables 5-6 as published".into(),
+        kind: ProtocolKind::Prediction,
+        description: "The micro-parameters of the paper's Tables 5 and 6, run as printed: one \
+            parameter set for every specimen."
+            .into(),
+        study: study.clone(),
+        twins: run.twins.clone(),
+    };
+    let Some(c) = &run.calibrated else {
+        return vec![published];
+    };
+    let rock = ProtocolRun {
+        key: "rock",
+        title: "Rock-level calibration (prediction)".into(),
+        kind: ProtocolKind::Prediction,
+        description: "One micro-parameter set for the rock, calibrated to the lab's group means \
+            (E and UCS per orientation, point-load force per orientation) on calibration \
+            specimens of their own seeds, then run on every specimen's twin."
+            .into(),
+        study: c.study.clone(),
+        twins: c.rock.clone(),
+    };
+    let fit = ProtocolRun {
+        key: "specimen",
+        title: "Specimen-level fit (the paper's protocol)".into(),
+        kind: ProtocolKind::Fit,
+        description: "Each specimen's strengths scaled by lab / simulated of its rock-level \
+            twin, then rerun: fitted to the very values it is compared with, so its R2 is not a \
+            prediction; the leave-one-out R2 is."
+            .into(),
+        study: c.study.clone(),
+        twins: c.fit.clone(),
+    };
+    vec![rock, published, fit]
+}
+
+/// Assembles the report input from a finished run.
+pub fn report_input(
+    study: &Study,
+    run: &StudyRun,
+) -> anyhow::Result<crate::report::model::ReportInput> {
+    use crate::report::model as m;
+    let runs = protocol_runs(study, run);
+    let primary = &runs[0];
+    let top = rows(&run.lab, &primary.twins)?;
+    let mut protocols = Vec::new();
+    let rock_rows = match &run.calibrated {
+        Some(c) => Some(rows(&run.lab, &c.rock)?),
+        None => None,
+    };
+    for p in &runs {
+        let r = rows(&run.lab, &p.twins)?;
+        let loo = match (p.key, &rock_rows, &run.calibrated) {
+            ("rock", _, _) => Some(rock_loo(&r)?),
+            ("specimen", Some(rr), Some(c)) => Some(fit_loo(&r, rr, &c.fit)?),
+            _ => None,
+        };
+        protocols.push(m::Protocol {
+            key: p.key.to_string(),
+            title: p.title.clone(),
+            kind: p.kind,
+            description: p.description.clone(),
+            stats: m::StudyStats::compute(&r.ucs, &r.point_load)?,
+            ucs: r.ucs,
+            point_load: r.point_load,
+            loo,
+        });
+    }
+    let stats = m::StudyStats::compute(&top.ucs, &top.point_load)?;
     let paper = m::PaperNumbers::from_lab(&run.lab)?;
-    let anisotropy = m::Anisotropy::compute(&ucs, &point_load)?;
+    let anisotropy = m::Anisotropy::compute(&top.ucs, &top.point_load)?;
     let mut input = m::ReportInput {
         provenance: m::Provenance {
             config_sha256: study.config_sha256.clone(),
@@ -554,20 +856,29 @@ pub fn report_input(
             wall_time_s: run.wall_s,
             created: created_now(),
         },
-        ucs,
-        point_load,
+        ucs: top.ucs,
+        point_load: top.point_load,
         stats,
         paper,
         audit: run.audit.clone(),
-        curves,
-        pictures,
+        curves: top.curves,
+        pictures: top.pictures,
         anisotropy,
-        micro_parameters: micro_parameters(study),
+        micro_parameters: micro_parameters(&primary.study),
         discrepancy: Vec::new(),
-        calibration: None,
-        protocols: Vec::new(),
+        calibration: run.calibrated.as_ref().map(|c| c.file.record.clone()),
+        protocols: if run.calibrated.is_some() { protocols } else { Vec::new() },
     };
-    input.discrepancy = discrepancy(study, &input, run);
+    input.discrepancy = discrepancy(
+        &primary.study,
+        &input,
+        &primary.twins,
+        if run.calibrated.is_some() {
+            "the rock-level calibration"
+        } else {
+            "the paper's Tables 5-6, run as published"
+        },
+    );
     Ok(input)
 }
 
