@@ -46,6 +46,21 @@ fn genesis_reaches_target_porosity_and_leaves_no_floaters() {
         let floaters = counts.iter().filter(|&&c| c < 3).count();
         assert_eq!(floaters, 0, "discs with fewer than 3 bonding neighbours");
         assert!(rep.coordination > 3.0);
+        // Flat faces: no disc sticks out of the vessel, and the discs flush with the top and
+        // bottom faces (within 1 nm) cover at least half of each face's width.
+        let p = &w.particles;
+        let (mut top, mut bottom) = (0.0, 0.0);
+        for q in 0..p.len() {
+            let (y, r) = (p.y[q], p.radius[q]);
+            assert!(y - r >= -1e-12 && y + r <= g.height + 1e-12, "disc {q} sticks out");
+            if y + r > g.height - 1e-9 {
+                top += 2.0 * r;
+            }
+            if y - r < 1e-9 {
+                bottom += 2.0 * r;
+            }
+        }
+        assert!(top > 0.5 * g.width && bottom > 0.5 * g.width, "flush cover {top} {bottom} of {}", g.width);
     }
 }
 
@@ -222,4 +237,52 @@ fn a_cached_packing_is_bit_identical_to_a_fresh_one() {
     assert_eq!(w1.dt().to_bits(), w2.dt().to_bits());
     assert_eq!(bits(&w1.particles.x), bits(&w2.particles.x));
     assert_eq!(bits(&w1.particles.theta), bits(&w2.particles.theta));
+}
+
+/// The shipped study with a stiff, strong rock of the lab's order (E about 10-15 GPa, UCS
+/// about 10-25 MPa), as in the calibration test.
+fn stiff_study(name: &str) -> Study {
+    let s = study(name);
+    let mut raw = s.raw.clone();
+    raw.matrix.kratio = 2.5;
+    raw.matrix.emod_gpa = 40.0;
+    raw.matrix.tensile_mpa = 15.0;
+    raw.matrix.cohesion_mpa = 20.0;
+    raw.lamination.kn_gpa_per_m = 4000.0;
+    raw.lamination.ks_gpa_per_m = 1372.0;
+    raw.lamination.tensile_mpa = 3.0;
+    raw.lamination.cohesion_mpa = 8.0;
+    let mut out = Study::from_raw(raw, &s.config_path, s.config_sha256.clone()).unwrap();
+    out.cache_dir = s.cache_dir.clone();
+    out
+}
+
+/// Quasi-static loading: at the shipped platen speed, halving it changes the mean UCS of four
+/// specimens by less than 3%, in both orientations (stiff rock, half-size specimens: the lag
+/// of continuous loading scales with v / (wave speed x peak strain), not with the size). The
+/// mean, because a single specimen's peak moves by a few per cent either way with any
+/// perturbation of its failure sequence (a speed change acts like a new seed); the
+/// systematic lag that this test guards against moves every specimen the same way.
+#[test]
+fn halving_the_default_platen_speed_changes_the_ucs_by_less_than_3_percent() {
+    let s = stiff_study("rate");
+    let mut slow_params = s.ucs;
+    slow_params.platen_speed *= 0.5;
+    for angle in [0.0, 90.0] {
+        let (mut fast, mut slow) = (0.0, 0.0);
+        for seed in 11..15 {
+            let (w, _) = build(&s, [0.027, 0.0625], angle, true, seed, true).unwrap();
+            fast += run_ucs(w.clone(), &s.ucs, |_| {}).unwrap().0.ucs / 4.0;
+            slow += run_ucs(w, &slow_params, |_| {}).unwrap().0.ucs / 4.0;
+        }
+        let change = (slow - fast) / fast;
+        assert!(
+            change.abs() < 0.03,
+            "angle {angle}: mean UCS {:.3} MPa at {} m/s, {:.3} MPa at half speed ({:+.1}%)",
+            fast / 1e6,
+            s.ucs.platen_speed,
+            slow / 1e6,
+            100.0 * change
+        );
+    }
 }
