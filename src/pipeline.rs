@@ -68,7 +68,10 @@ pub struct Calibrated {
     pub file: crate::calibrate::CalibratedFile,
     pub study: Study,
     pub rock: Vec<Twin>,
+    /// The fit after two similarity steps.
     pub fit: Vec<Twin>,
+    /// Each fitted specimen rerun with the others' mean strength scale.
+    pub loo: Vec<Twin>,
 }
 
 /// splitmix64: a well-mixed 64-bit hash step.
@@ -232,16 +235,32 @@ fn lab_and_sim(lab: &LabData, t: &Twin) -> Option<(f64, f64)> {
 }
 
 /// Specimen-level fit (the paper's protocol): each specimen's strengths scaled by
-/// lab / simulated of its rock-level twin. Peaks scale with the strengths in the quasi-static
-/// limit (similarity), so one step lands near the lab value; the rerun shows how near.
-pub fn fit_jobs(lab: &LabData, rock: &[Twin]) -> Vec<TwinJob> {
-    rock.iter()
+/// lab / simulated of its twin (times the scale that twin already had). Peaks scale with the
+/// strengths in the quasi-static limit (similarity), so each step lands near the lab value;
+/// the pipeline takes two steps and the report shows how near they land.
+pub fn fit_jobs(lab: &LabData, twins: &[Twin]) -> Vec<TwinJob> {
+    twins
+        .iter()
         .filter_map(|t| {
             let (l, s) = lab_and_sim(lab, t)?;
             (s > 0.0).then(|| TwinJob {
-                strength_scale: Some(l / s),
+                strength_scale: Some(t.job.strength_scale.unwrap_or(1.0) * l / s),
                 ..t.job.clone()
             })
+        })
+        .collect()
+}
+
+/// Leave-one-out jobs of the specimen-level fit: each specimen rerun with the geometric mean
+/// of the strength scales fitted to the other specimens of its test and orientation.
+pub fn loo_jobs(fit: &[Twin]) -> Vec<TwinJob> {
+    let key = |t: &Twin| (t.job.test == TestKind::Ucs, t.job.orientation);
+    let scales = loo_of(fit, key, |t| t.job.strength_scale.unwrap_or(1.0), geo_mean);
+    fit.iter()
+        .zip(scales)
+        .map(|(t, s)| TwinJob {
+            strength_scale: Some(s),
+            ..t.job.clone()
         })
         .collect()
 }
@@ -275,13 +294,16 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
         Some((file, sha)) => {
             let cal = file.apply(study, &sha)?;
             let (rock, r1) = run_twins(&cal, &plan(&cal, &lab), bars)?;
-            let (fit, r2) = run_twins(&cal, &fit_jobs(&lab, &rock), bars)?;
-            resumed += r1 + r2;
+            let (fit1, r2) = run_twins(&cal, &fit_jobs(&lab, &rock), bars)?;
+            let (fit, r3) = run_twins(&cal, &fit_jobs(&lab, &fit1), bars)?;
+            let (loo, r4) = run_twins(&cal, &loo_jobs(&fit), bars)?;
+            resumed += r1 + r2 + r3 + r4;
             Some(Calibrated {
                 file,
                 study: cal,
                 rock,
                 fit,
+                loo,
             })
         }
     };
@@ -473,7 +495,7 @@ pub fn discrepancy(
     out.push(format!(
         "Stiffness: the simulated Young's modulus (tangent at 50% of peak) is {:.0} MPa parallel \
          and {:.0} MPa perpendicular against the lab's {:.0} and {:.0} MPa. The matrix contact \
-         modulus is {:.2} GPa (Table 6); a flat-jointed 2D packing is about as stiff as its \
+         modulus is {:.2} GPa; a flat-jointed 2D packing is about as stiff as its \
          contact modulus, so a modulus of the lab's order needs an effective modulus of that \
          order, and the joints (normal stiffness {:.1} GPa/m against the matrix's \
          E*/(R1+R2) of about {:.0} GPa/m) soften it further.",
@@ -535,10 +557,12 @@ pub fn discrepancy(
         .collect();
     out.push(format!(
         "Numerical convergence: these peaks come from {} loading at {} m/s platen closing speed \
-         with {}-{} discs per UCS specimen. For these parameters neither the loading rate nor \
-         the resolution is converged yet (measured with `sweep --param speed` and \
-         `sweep --param rmin`; see the README), so the simulated values carry a numerical \
-         uncertainty larger than their seed-to-seed scatter.",
+         with {}-{} discs per UCS specimen. The speed comes from a rate study (the mean UCS \
+         changes by less than 3% when it is halved; `sweep --param speed`, checked in \
+         `tests/lab`), but single specimens still move by several per cent between speeds, \
+         and the resolution is not converged: doubling the disc count raises the UCS by tens \
+         of per cent for the calibrated parameters (`sweep --param rmin`; README). The \
+         simulated values carry that numerical uncertainty on top of their seed scatter.",
         if study.ucs.equilibrium_ratio.is_some() {
             "stepped (equilibrium)"
         } else {
@@ -712,35 +736,21 @@ fn rock_loo(r: &Rows) -> anyhow::Result<crate::report::model::Loo> {
         strengths).".to_string())
 }
 
-/// Leave-one-out of the specimen-level fit: specimen i is predicted by its rock-level twin
-/// with the geometric mean of the other specimens' strength scales (same test and
-/// orientation), by similarity.
-fn fit_loo(r: &Rows, rock: &Rows, fit: &[Twin]) -> anyhow::Result<crate::report::model::Loo> {
-    let scale = |id: &str, ucs: bool| {
-        fit.iter()
-            .find(|t| t.job.sample_id == id && (t.outcome.ucs.is_some() == ucs))
-            .and_then(|t| t.job.strength_scale)
+/// Leave-one-out of the specimen-level fit: each specimen's twin rerun with the geometric
+/// mean of the strength scales fitted to the other specimens of its test and orientation.
+fn fit_loo(r: &Rows, loo: &[Twin], lab: &LabData) -> anyhow::Result<crate::report::model::Loo> {
+    let find = |id: &str, ucs: bool| {
+        loo.iter()
+            .find(|t| t.job.sample_id == id && (t.job.test == TestKind::Ucs) == ucs)
+            .and_then(|t| lab_and_sim(lab, t))
+            .map(|(_, s)| s)
             .unwrap_or(f64::NAN)
     };
-    let rock_ucs = |id: &str| rock.ucs.iter().find(|x| x.sample_id == id).map(|x| x.sim_mpa);
-    let rock_pl = |id: &str| rock.point_load.iter().find(|x| x.sample_id == id).map(|x| x.sim_force_kn);
-    let u_s = loo_of(&r.ucs, |x| (true, x.orientation), |x| scale(&x.sample_id, true), geo_mean);
-    let p_s = loo_of(&r.point_load, |x| (false, x.orientation), |x| scale(&x.sample_id, false), geo_mean);
-    let ucs_sim_mpa = r
-        .ucs
-        .iter()
-        .zip(&u_s)
-        .map(|(x, s)| rock_ucs(&x.sample_id).map(|v| v * s).unwrap_or(f64::NAN))
-        .collect();
-    let pl_sim_kn = r
-        .point_load
-        .iter()
-        .zip(&p_s)
-        .map(|(x, s)| rock_pl(&x.sample_id).map(|v| v * s).unwrap_or(f64::NAN))
-        .collect();
-    loo_stats(r, ucs_sim_mpa, pl_sim_kn, "Each specimen predicted from the others: its \
-        rock-level twin with the geometric mean of the strength scales fitted to the other \
-        specimens of its test and orientation (peaks scale with the strengths).".to_string())
+    let ucs_sim_mpa = r.ucs.iter().map(|x| find(&x.sample_id, true)).collect();
+    let pl_sim_kn = r.point_load.iter().map(|x| find(&x.sample_id, false)).collect();
+    loo_stats(r, ucs_sim_mpa, pl_sim_kn, "Each specimen's twin rerun with the geometric mean of \
+        the strength scales fitted to the other specimens of its test and orientation: a \
+        prediction of the specimen from the others' calibration.".to_string())
 }
 
 fn loo_stats(
@@ -803,13 +813,57 @@ pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
         title: "Specimen-level fit (the paper's protocol)".into(),
         kind: ProtocolKind::Fit,
         description: "Each specimen's strengths scaled by lab / simulated of its rock-level \
-            twin, then rerun: fitted to the very values it is compared with, so its R2 is not a \
-            prediction; the leave-one-out R2 is."
+            twin and rerun, twice (two similarity steps): fitted to the very values it is \
+            compared with, so its R2 is not a prediction; the leave-one-out R2 is."
             .into(),
         study: c.study.clone(),
         twins: c.fit.clone(),
     };
     vec![rock, published, fit]
+}
+
+/// What the rock-level calibration could not reach, and why, from its own targets.
+fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
+    let get = |name: &str| cal.targets.iter().find(|t| t.name == name);
+    let mut out = Vec::new();
+    let missed: Vec<&str> = cal.targets.iter().filter(|t| !t.hit).map(|t| t.name.as_str()).collect();
+    out.push(format!(
+        "Rock-level calibration: {} of {} targets within tolerance{}.",
+        cal.targets.len() - missed.len(),
+        cal.targets.len(),
+        if missed.is_empty() {
+            String::new()
+        } else {
+            format!(" (missed: {})", missed.join(", "))
+        }
+    ));
+    if let (Some(ep), Some(en)) = (get("E parallel"), get("E perpendicular")) {
+        out.push(format!(
+            "Stiffness anisotropy: the lab's perpendicular modulus is {:.2} times its parallel \
+             one; the calibrated model gives {:.2}. Smooth joints can only add compliance in \
+             series across the laminae, so with an isotropic matrix this model class has \
+             E(perpendicular) <= E(parallel): a ratio above 1 is out of its reach, and a \
+             least-squares fit splits the difference.",
+            en.target / ep.target,
+            en.achieved / ep.achieved
+        ));
+    }
+    for o in ["parallel", "perpendicular"] {
+        if let (Some(u), Some(p)) = (get(&format!("UCS {o}")), get(&format!("PL force {o}"))) {
+            out.push(format!(
+                "UCS / point-load force, {o}: {:.1} MPa/kN in the lab, {:.1} MPa/kN in the \
+                 calibrated model. The lab's point-load strengths are very low next to its UCS \
+                 (the lab UCS is about {:.0} times the Is50 of a 50 mm block failing at the lab force, \
+                 where rocks usually show 15-25); a \
+                 bonded-disc model ties the two through the same bonds, so one parameter set \
+                 cannot hit both and the fit compromises in log space.",
+                u.target / p.target,
+                u.achieved / p.achieved,
+                u.target / (p.target * 1e3 / (4.0 * 50e-3 * 50e-3 / std::f64::consts::PI) / 1e6)
+            ));
+        }
+    }
+    out
 }
 
 /// Assembles the report input from a finished run.
@@ -822,15 +876,11 @@ pub fn report_input(
     let primary = &runs[0];
     let top = rows(&run.lab, &primary.twins)?;
     let mut protocols = Vec::new();
-    let rock_rows = match &run.calibrated {
-        Some(c) => Some(rows(&run.lab, &c.rock)?),
-        None => None,
-    };
     for p in &runs {
         let r = rows(&run.lab, &p.twins)?;
-        let loo = match (p.key, &rock_rows, &run.calibrated) {
-            ("rock", _, _) => Some(rock_loo(&r)?),
-            ("specimen", Some(rr), Some(c)) => Some(fit_loo(&r, rr, &c.fit)?),
+        let loo = match (p.key, &run.calibrated) {
+            ("rock", _) => Some(rock_loo(&r)?),
+            ("specimen", Some(c)) => Some(fit_loo(&r, &c.loo, &run.lab)?),
             _ => None,
         };
         protocols.push(m::Protocol {
@@ -869,6 +919,10 @@ pub fn report_input(
         calibration: run.calibrated.as_ref().map(|c| c.file.record.clone()),
         protocols: if run.calibrated.is_some() { protocols } else { Vec::new() },
     };
+    if let Some(c) = &run.calibrated {
+        input.discrepancy.extend(calibration_limits(&c.file.record));
+    }
+    let extra = std::mem::take(&mut input.discrepancy);
     input.discrepancy = discrepancy(
         &primary.study,
         &input,
@@ -879,6 +933,7 @@ pub fn report_input(
             "the paper's Tables 5-6, run as published"
         },
     );
+    input.discrepancy.extend(extra);
     Ok(input)
 }
 
