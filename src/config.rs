@@ -45,6 +45,9 @@ pub struct RawConfig {
     pub engine: RawEngine,
     #[serde(default)]
     pub report: RawReport,
+    /// Calibration settings; absent = off.
+    #[serde(default)]
+    pub calibration: Option<crate::calibrate::RawCalibration>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,6 +65,12 @@ pub struct RawSpecimen {
     pub radius_ratio: f64,
     pub porosity: f64,
     pub isotropic_stress_mpa: f64,
+    /// Contact modulus of the unbonded packing during genesis. Genesis is geometric (the bonds
+    /// are installed stress free), so this only sets how the packing settles; keeping it apart
+    /// from the matrix modulus means a calibration that changes the matrix reuses the same
+    /// packings.
+    #[serde(default = "default_genesis_emod")]
+    pub genesis_emod_gpa: f64,
     pub bond_gap_ratio: f64,
     pub density_kg_m3: f64,
     pub ucs_width_mm: f64,
@@ -71,6 +80,10 @@ pub struct RawSpecimen {
     /// Folder for cached packings, relative to the config file.
     #[serde(default = "default_cache")]
     pub cache_dir: String,
+}
+
+fn default_genesis_emod() -> f64 {
+    0.6
 }
 
 fn default_cache() -> String {
@@ -130,6 +143,9 @@ pub struct RawUcs {
     pub ramp_steps: u64,
     pub record_every: u64,
     pub stop_drop: f64,
+    /// The drop must hold until the strain is (1 + this) times the strain at the peak.
+    #[serde(default = "default_margin")]
+    pub post_peak_margin: f64,
     pub max_strain: f64,
     #[serde(default)]
     pub platen_friction: f64,
@@ -139,6 +155,10 @@ pub struct RawUcs {
     pub equilibrium_ratio: Option<f64>,
     #[serde(default = "default_relax")]
     pub max_relax_steps: u64,
+}
+
+fn default_margin() -> f64 {
+    0.25
 }
 
 fn default_relax() -> u64 {
@@ -154,6 +174,8 @@ pub struct RawPointLoad {
     pub ramp_steps: u64,
     pub record_every: u64,
     pub stop_drop: f64,
+    #[serde(default = "default_margin")]
+    pub post_peak_margin: f64,
     pub max_closure_mm: f64,
     #[serde(default)]
     pub loader_friction: f64,
@@ -211,6 +233,7 @@ pub struct Study {
     pub radius_ratio: f64,
     pub porosity: f64,
     pub isotropic_stress: f64,
+    pub genesis_emod: f64,
     pub bond_gap_ratio: f64,
     pub density: f64,
     pub ucs_size: [f64; 2],
@@ -258,6 +281,7 @@ impl Study {
         positive("specimen.thickness_mm", s.thickness_mm)?;
         positive("specimen.rmin_mm", s.rmin_mm)?;
         positive("specimen.isotropic_stress_mpa", s.isotropic_stress_mpa)?;
+        positive("specimen.genesis_emod_gpa", s.genesis_emod_gpa)?;
         positive("specimen.density_kg_m3", s.density_kg_m3)?;
         positive("specimen.bond_gap_ratio", s.bond_gap_ratio)?;
         for (f, v) in [
@@ -348,6 +372,7 @@ impl Study {
             radius_ratio: s.radius_ratio,
             porosity: s.porosity,
             isotropic_stress: s.isotropic_stress_mpa * 1e6,
+            genesis_emod: s.genesis_emod_gpa * 1e9,
             bond_gap_ratio: s.bond_gap_ratio,
             density: s.density_kg_m3,
             ucs_size: [s.ucs_width_mm * 1e-3, s.ucs_height_mm * 1e-3],
@@ -360,6 +385,7 @@ impl Study {
                 ramp_steps: u.ramp_steps,
                 record_every: u.record_every,
                 stop_drop: u.stop_drop,
+                post_peak_margin: u.post_peak_margin,
                 max_strain: u.max_strain,
                 platen_emod: emod,
                 platen_friction: u.platen_friction,
@@ -373,6 +399,7 @@ impl Study {
                 ramp_steps: pl.ramp_steps,
                 record_every: pl.record_every,
                 stop_drop: pl.stop_drop,
+                post_peak_margin: pl.post_peak_margin,
                 max_closure: pl.max_closure_mm * 1e-3,
                 loader_emod: emod,
                 loader_friction: pl.loader_friction,
@@ -391,7 +418,6 @@ impl Study {
 
     /// Genesis parameters for a specimen of `size` (m) with its own `seed`.
     pub fn genesis(&self, size: [f64; 2], seed: u64) -> GenesisParams {
-        let (emod, _) = self.matrix_emod_kratio();
         GenesisParams {
             width: size[0],
             height: size[1],
@@ -400,7 +426,7 @@ impl Study {
             radius_ratio: self.radius_ratio,
             porosity: self.porosity,
             density: self.density,
-            emod,
+            emod: self.genesis_emod,
             kratio: 1.5,
             isotropic_stress: self.isotropic_stress,
             bond_gap_ratio: self.bond_gap_ratio,
