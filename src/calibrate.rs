@@ -498,13 +498,16 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     let mut jac: Option<DMatrix<f64>> = None;
     let mut lambda = 1e-2;
     let mut rejected = 0;
+    // Whether the Jacobian is a finite-difference one at the current best point (refreshing
+    // it again before the point moves would give the same matrix).
+    let mut fresh = false;
     for it in 2..=problem.max_iterations.max(1) {
         if problem.hits(&best.sims) == 6 {
             break;
         }
         let x = log(&best.values);
         let r = problem.residuals(&best.sims);
-        if jac.is_none() || rejected >= 2 {
+        if jac.is_none() || (rejected >= 2 && !fresh) {
             let points: Vec<Vec<f64>> = (0..n)
                 .map(|k| {
                     let mut xk = x.clone();
@@ -519,6 +522,8 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
                 j.set_column(k, &((rk - &r) / h));
             }
             jac = Some(j);
+            fresh = true;
+            lambda = 1e-2;
             rejected = 0;
         }
         let j = jac.as_ref().expect("Jacobian set above");
@@ -544,6 +549,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             let rn = problem.residuals(&e.sims);
             let dj = (&rn - &r - j * &step) * step.transpose() / step.norm_squared();
             jac = Some(j + dj);
+            fresh = false;
             best = e;
             lambda = (lambda / 3.0).max(1e-4);
             rejected = 0;
