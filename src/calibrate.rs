@@ -19,7 +19,9 @@
 
 use crate::config::{RawConfig, Study};
 use crate::data::{LabData, Orientation};
-use crate::report::model::{Calibration, CalibratedParameter, CalibrationIteration, CalibrationTarget};
+use crate::report::model::{
+    CalibratedParameter, Calibration, CalibrationIteration, CalibrationTarget,
+};
 use crate::simulate::{simulate, TestKind};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -304,10 +306,16 @@ impl Problem {
     pub fn new(study: &Study, lab: &LabData) -> anyhow::Result<Problem> {
         let c = study.raw.calibration.clone().unwrap_or_default();
         if c.seeds == 0 {
-            bail!("config {}: calibration.seeds must be at least 1", study.config_path.display());
+            bail!(
+                "config {}: calibration.seeds must be at least 1",
+                study.config_path.display()
+            );
         }
         if !(c.tolerance > 0.0 && c.tolerance < 1.0) {
-            bail!("config {}: calibration.tolerance must be in (0, 1)", study.config_path.display());
+            bail!(
+                "config {}: calibration.tolerance must be in (0, 1)",
+                study.config_path.display()
+            );
         }
         let mut base = study.raw.clone();
         if let Some(k) = c.matrix_kratio {
@@ -342,7 +350,12 @@ impl Problem {
     }
 
     /// Evaluates every point (knob values) with all its simulations in one parallel batch.
-    pub fn evaluate(&self, points: &[Vec<f64>], bar: &ProgressBar, counter: &AtomicUsize) -> anyhow::Result<Vec<Evaluation>> {
+    pub fn evaluate(
+        &self,
+        points: &[Vec<f64>],
+        bar: &ProgressBar,
+        counter: &AtomicUsize,
+    ) -> anyhow::Result<Vec<Evaluation>> {
         let studies: Vec<Study> = points
             .iter()
             .map(|v| Study::from_raw(self.raw_at(v), &self.config_path, String::new()))
@@ -354,7 +367,9 @@ impl Problem {
             (TestKind::PointLoad, 90.0),
         ];
         let jobs: Vec<(usize, usize, u64)> = (0..points.len())
-            .flat_map(|p| (0..tests.len()).flat_map(move |t| self.seeds.iter().map(move |s| (p, t, *s))))
+            .flat_map(|p| {
+                (0..tests.len()).flat_map(move |t| self.seeds.iter().map(move |s| (p, t, *s)))
+            })
             .collect();
         let raws: Vec<String> = points
             .iter()
@@ -368,10 +383,17 @@ impl Problem {
                 // defines it, so an interrupted calibration resumes without redoing it.
                 let key = {
                     use sha2::Digest;
-                    let text = format!("{}|{test:?}|{angle}|{seed}|{}", raws[p], crate::simulate::GIT_COMMIT);
+                    let text = format!(
+                        "{}|{test:?}|{angle}|{seed}|{}",
+                        raws[p],
+                        crate::simulate::GIT_COMMIT
+                    );
                     format!("{:x}", sha2::Sha256::digest(text.as_bytes()))
                 };
-                let path = studies[p].cache_dir.join("calibration").join(format!("{}.json", &key[..24]));
+                let path = studies[p]
+                    .cache_dir
+                    .join("calibration")
+                    .join(format!("{}.json", &key[..24]));
                 if let Some(r) = std::fs::read_to_string(&path)
                     .ok()
                     .and_then(|t| serde_json::from_str::<(f64, f64)>(&t).ok())
@@ -379,8 +401,10 @@ impl Problem {
                     bar.inc(1);
                     return Ok(r);
                 }
-                let (o, _) = simulate(&studies[p], test, angle, true, seed, |_| {})
-                    .with_context(|| format!("calibration: {test:?} at {angle} deg, seed {seed}"))?;
+                let (o, _) =
+                    simulate(&studies[p], test, angle, true, seed, |_| {}).with_context(|| {
+                        format!("calibration: {test:?} at {angle} deg, seed {seed}")
+                    })?;
                 counter.fetch_add(1, Ordering::Relaxed);
                 bar.inc(1);
                 let r = match (o.ucs, o.point_load) {
@@ -415,7 +439,11 @@ impl Problem {
                 Evaluation {
                     values: v.clone(),
                     sims,
-                    objective: if r.iter().all(|x| x.is_finite()) { r.norm_squared() } else { f64::INFINITY },
+                    objective: if r.iter().all(|x| x.is_finite()) {
+                        r.norm_squared()
+                    } else {
+                        f64::INFINITY
+                    },
                 }
             })
             .collect())
@@ -454,7 +482,10 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         let e = problem.evaluate(points, bar, &counter)?;
         if bar.is_hidden() {
             for x in &e {
-                eprintln!("calibration: {:?} -> objective {:.5}", x.values, x.objective);
+                eprintln!(
+                    "calibration: {:?} -> objective {:.5}",
+                    x.values, x.objective
+                );
             }
         }
         trace.extend(e.iter().cloned());
@@ -611,7 +642,11 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              the same {} specimens (common random numbers). {} simulations, {:.0} s on this \
              machine. {}",
             out.knobs.len(),
-            out.knobs.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "),
+            out.knobs
+                .iter()
+                .map(|k| k.name())
+                .collect::<Vec<_>>()
+                .join(", "),
             problem.seeds.len(),
             out.simulations,
             out.wall_s,
@@ -711,7 +746,11 @@ impl CalibratedFile {
 }
 
 /// Runs the calibration of a study with a progress bar and writes the file. Returns it.
-pub fn run(study: &Study, lab: &LabData, bars: &indicatif::MultiProgress) -> anyhow::Result<CalibratedFile> {
+pub fn run(
+    study: &Study,
+    lab: &LabData,
+    bars: &indicatif::MultiProgress,
+) -> anyhow::Result<CalibratedFile> {
     let problem = Problem::new(study, lab)?;
     let per_eval = 4 * problem.seeds.len();
     let estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);

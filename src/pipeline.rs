@@ -150,7 +150,11 @@ fn job_study(study: &Study, job: &TwinJob) -> anyhow::Result<Study> {
         Some(s) => {
             let mut raw = study.raw.clone();
             crate::calibrate::scale_strengths(&mut raw, s);
-            Ok(Study::from_raw(raw, &study.config_path, study.config_sha256.clone())?)
+            Ok(Study::from_raw(
+                raw,
+                &study.config_path,
+                study.config_sha256.clone(),
+            )?)
         }
     }
 }
@@ -711,13 +715,30 @@ fn loo_of<T>(
 fn rock_loo(r: &Rows) -> anyhow::Result<crate::report::model::Loo> {
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let ucs_all = |o: Orientation| {
-        mean(&r.ucs.iter().filter(|x| x.orientation == o).map(|x| x.lab_mpa).collect::<Vec<_>>())
+        mean(
+            &r.ucs
+                .iter()
+                .filter(|x| x.orientation == o)
+                .map(|x| x.lab_mpa)
+                .collect::<Vec<_>>(),
+        )
     };
     let pl_all = |o: Orientation| {
-        mean(&r.point_load.iter().filter(|x| x.orientation == o).map(|x| x.lab_force_kn).collect::<Vec<_>>())
+        mean(
+            &r.point_load
+                .iter()
+                .filter(|x| x.orientation == o)
+                .map(|x| x.lab_force_kn)
+                .collect::<Vec<_>>(),
+        )
     };
     let u_others = loo_of(&r.ucs, |x| (true, x.orientation), |x| x.lab_mpa, mean);
-    let p_others = loo_of(&r.point_load, |x| (false, x.orientation), |x| x.lab_force_kn, mean);
+    let p_others = loo_of(
+        &r.point_load,
+        |x| (false, x.orientation),
+        |x| x.lab_force_kn,
+        mean,
+    );
     let ucs_sim_mpa: Vec<f64> = r
         .ucs
         .iter()
@@ -730,10 +751,16 @@ fn rock_loo(r: &Rows) -> anyhow::Result<crate::report::model::Loo> {
         .zip(&p_others)
         .map(|(x, o)| x.sim_force_kn * o / pl_all(x.orientation))
         .collect();
-    loo_stats(r, ucs_sim_mpa, pl_sim_kn, "Each specimen predicted by the rock-level model \
+    loo_stats(
+        r,
+        ucs_sim_mpa,
+        pl_sim_kn,
+        "Each specimen predicted by the rock-level model \
         recalibrated without it: its group target becomes the mean of the other specimens of its \
         test and orientation, and the prediction scales with that target (peaks scale with the \
-        strengths).".to_string())
+        strengths)."
+            .to_string(),
+    )
 }
 
 /// Leave-one-out of the specimen-level fit: each specimen's twin rerun with the geometric
@@ -747,10 +774,20 @@ fn fit_loo(r: &Rows, loo: &[Twin], lab: &LabData) -> anyhow::Result<crate::repor
             .unwrap_or(f64::NAN)
     };
     let ucs_sim_mpa = r.ucs.iter().map(|x| find(&x.sample_id, true)).collect();
-    let pl_sim_kn = r.point_load.iter().map(|x| find(&x.sample_id, false)).collect();
-    loo_stats(r, ucs_sim_mpa, pl_sim_kn, "Each specimen's twin rerun with the geometric mean of \
+    let pl_sim_kn = r
+        .point_load
+        .iter()
+        .map(|x| find(&x.sample_id, false))
+        .collect();
+    loo_stats(
+        r,
+        ucs_sim_mpa,
+        pl_sim_kn,
+        "Each specimen's twin rerun with the geometric mean of \
         the strength scales fitted to the other specimens of its test and orientation: a \
-        prediction of the specimen from the others' calibration.".to_string())
+        prediction of the specimen from the others' calibration."
+            .to_string(),
+    )
 }
 
 fn loo_stats(
@@ -764,13 +801,19 @@ fn loo_stats(
         .ucs
         .iter()
         .zip(&ucs_sim_mpa)
-        .map(|(x, s)| m::UcsRow { sim_mpa: *s, ..x.clone() })
+        .map(|(x, s)| m::UcsRow {
+            sim_mpa: *s,
+            ..x.clone()
+        })
         .collect();
     let pl: Vec<m::PlRow> = r
         .point_load
         .iter()
         .zip(&pl_sim_kn)
-        .map(|(x, s)| m::PlRow { sim_force_kn: *s, ..x.clone() })
+        .map(|(x, s)| m::PlRow {
+            sim_force_kn: *s,
+            ..x.clone()
+        })
         .collect();
     Ok(m::Loo {
         method,
@@ -826,7 +869,12 @@ pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
 fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
     let get = |name: &str| cal.targets.iter().find(|t| t.name == name);
     let mut out = Vec::new();
-    let missed: Vec<&str> = cal.targets.iter().filter(|t| !t.hit).map(|t| t.name.as_str()).collect();
+    let missed: Vec<&str> = cal
+        .targets
+        .iter()
+        .filter(|t| !t.hit)
+        .map(|t| t.name.as_str())
+        .collect();
     out.push(format!(
         "Rock-level calibration: {} of {} targets within tolerance{}.",
         cal.targets.len() - missed.len(),
@@ -917,7 +965,11 @@ pub fn report_input(
         micro_parameters: micro_parameters(&primary.study),
         discrepancy: Vec::new(),
         calibration: run.calibrated.as_ref().map(|c| c.file.record.clone()),
-        protocols: if run.calibrated.is_some() { protocols } else { Vec::new() },
+        protocols: if run.calibrated.is_some() {
+            protocols
+        } else {
+            Vec::new()
+        },
     };
     if let Some(c) = &run.calibrated {
         input.discrepancy.extend(calibration_limits(&c.file.record));

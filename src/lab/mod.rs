@@ -99,10 +99,7 @@ pub(crate) fn drive(
         // `stop_drop` for a moment before the specimen as a whole carries more: the drop must
         // last until the strain is `1 + post_peak_margin` times the strain at the peak.
         let damaged = w.breaks.len() > breaks0;
-        if damaged
-            && x > out.peak_x * (1.0 + d.post_peak_margin)
-            && y < d.stop_drop * out.peak
-        {
+        if damaged && x > out.peak_x * (1.0 + d.post_peak_margin) && y < d.stop_drop * out.peak {
             out.stopped_by = "post-peak drop";
             return Ok(out);
         }

@@ -130,7 +130,11 @@ pub fn run_ucs(
         progress,
     )?;
     let (curve, peak, peak_strain, peak_idx) = (d.curve, d.peak, d.peak_x, d.peak_idx);
-    let gauge_strain: Vec<f64> = d.gauge.iter().map(|l| (d.gauge[0] - l) / d.gauge[0]).collect();
+    let gauge_strain: Vec<f64> = d
+        .gauge
+        .iter()
+        .map(|l| (d.gauge[0] - l) / d.gauge[0])
+        .collect();
     let gauge_curve: Vec<[f64; 2]> = gauge_strain
         .iter()
         .zip(&curve)

@@ -52,7 +52,10 @@ fn genesis_reaches_target_porosity_and_leaves_no_floaters() {
         let (mut top, mut bottom) = (0.0, 0.0);
         for q in 0..p.len() {
             let (y, r) = (p.y[q], p.radius[q]);
-            assert!(y - r >= -1e-12 && y + r <= g.height + 1e-12, "disc {q} sticks out");
+            assert!(
+                y - r >= -1e-12 && y + r <= g.height + 1e-12,
+                "disc {q} sticks out"
+            );
             if y + r > g.height - 1e-9 {
                 top += 2.0 * r;
             }
@@ -60,7 +63,11 @@ fn genesis_reaches_target_porosity_and_leaves_no_floaters() {
                 bottom += 2.0 * r;
             }
         }
-        assert!(top > 0.5 * g.width && bottom > 0.5 * g.width, "flush cover {top} {bottom} of {}", g.width);
+        assert!(
+            top > 0.5 * g.width && bottom > 0.5 * g.width,
+            "flush cover {top} {bottom} of {}",
+            g.width
+        );
     }
 }
 
