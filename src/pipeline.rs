@@ -40,13 +40,13 @@ pub struct Twin {
 
 /// The twins of one protocol and the study they ran from.
 #[derive(Clone, Debug)]
-pub struct ProtocolRun {
+pub struct ProtocolRun<'a> {
     pub key: &'static str,
     pub title: String,
     pub kind: crate::report::model::ProtocolKind,
     pub description: String,
-    pub study: Study,
-    pub twins: Vec<Twin>,
+    pub study: &'a Study,
+    pub twins: &'a [Twin],
 }
 
 /// Everything the statistics and the report are computed from.
@@ -825,7 +825,7 @@ fn loo_stats(
 
 /// The protocols of a run, primary first: the rock-level prediction when calibrated, else
 /// the paper's parameters as published.
-pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
+pub fn protocol_runs<'a>(study: &'a Study, run: &'a StudyRun) -> Vec<ProtocolRun<'a>> {
     use crate::report::model::ProtocolKind;
     let published = ProtocolRun {
         key: "published",
@@ -834,8 +834,8 @@ pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
         description: "The micro-parameters of the paper's Tables 5 and 6, run as printed: one \
             parameter set for every specimen."
             .into(),
-        study: study.clone(),
-        twins: run.twins.clone(),
+        study,
+        twins: &run.twins,
     };
     let Some(c) = &run.calibrated else {
         return vec![published];
@@ -848,8 +848,8 @@ pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
             (E and UCS per orientation, point-load force per orientation) on calibration \
             specimens of their own seeds, then run on every specimen's twin."
             .into(),
-        study: c.study.clone(),
-        twins: c.rock.clone(),
+        study: &c.study,
+        twins: &c.rock,
     };
     let fit = ProtocolRun {
         key: "specimen",
@@ -859,8 +859,8 @@ pub fn protocol_runs(study: &Study, run: &StudyRun) -> Vec<ProtocolRun> {
             twin and rerun, twice (two similarity steps): fitted to the very values it is \
             compared with, so its R2 is not a prediction; the leave-one-out R2 is."
             .into(),
-        study: c.study.clone(),
-        twins: c.fit.clone(),
+        study: &c.study,
+        twins: &c.fit,
     };
     vec![rock, published, fit]
 }
@@ -922,10 +922,18 @@ pub fn report_input(
     use crate::report::model as m;
     let runs = protocol_runs(study, run);
     let primary = &runs[0];
-    let top = rows(&run.lab, &primary.twins)?;
+    // Rows of every protocol, once; the primary's curves and pictures go to the top level.
+    let mut all = runs
+        .iter()
+        .map(|p| rows(&run.lab, p.twins))
+        .collect::<anyhow::Result<Vec<Rows>>>()?;
+    let (curves, pictures) = (
+        std::mem::take(&mut all[0].curves),
+        std::mem::take(&mut all[0].pictures),
+    );
+    let (top_ucs, top_pl) = (all[0].ucs.clone(), all[0].point_load.clone());
     let mut protocols = Vec::new();
-    for p in &runs {
-        let r = rows(&run.lab, &p.twins)?;
+    for (p, r) in runs.iter().zip(all) {
         let loo = match (p.key, &run.calibrated) {
             ("rock", _) => Some(rock_loo(&r)?),
             ("specimen", Some(c)) => Some(fit_loo(&r, &c.loo, &run.lab)?),
@@ -942,9 +950,9 @@ pub fn report_input(
             loo,
         });
     }
-    let stats = m::StudyStats::compute(&top.ucs, &top.point_load)?;
+    let stats = m::StudyStats::compute(&top_ucs, &top_pl)?;
     let paper = m::PaperNumbers::from_lab(&run.lab)?;
-    let anisotropy = m::Anisotropy::compute(&top.ucs, &top.point_load)?;
+    let anisotropy = m::Anisotropy::compute(&top_ucs, &top_pl)?;
     let mut input = m::ReportInput {
         provenance: m::Provenance {
             config_sha256: study.config_sha256.clone(),
@@ -954,15 +962,15 @@ pub fn report_input(
             wall_time_s: run.wall_s,
             created: created_now(),
         },
-        ucs: top.ucs,
-        point_load: top.point_load,
+        ucs: top_ucs,
+        point_load: top_pl,
         stats,
         paper,
         audit: run.audit.clone(),
-        curves: top.curves,
-        pictures: top.pictures,
+        curves,
+        pictures,
         anisotropy,
-        micro_parameters: micro_parameters(&primary.study),
+        micro_parameters: micro_parameters(primary.study),
         discrepancy: Vec::new(),
         calibration: run.calibrated.as_ref().map(|c| c.file.record.clone()),
         protocols: if run.calibrated.is_some() {
@@ -976,9 +984,9 @@ pub fn report_input(
     }
     let extra = std::mem::take(&mut input.discrepancy);
     input.discrepancy = discrepancy(
-        &primary.study,
+        primary.study,
         &input,
-        &primary.twins,
+        primary.twins,
         if run.calibrated.is_some() {
             "the rock-level calibration"
         } else {

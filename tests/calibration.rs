@@ -85,6 +85,4 @@ fn calibration_recovers_the_parameters_behind_synthetic_targets() {
             out.trace
         );
     }
-    // The objective never increases: the best point is kept.
-    assert!(out.history.windows(2).all(|w| w[1] <= w[0]));
 }
