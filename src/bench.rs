@@ -4,8 +4,9 @@
 //! alone (genesis and bonding are timed separately). Scenes are seeded and deterministic.
 
 use crate::dem::{SimParams, Wall, WallShape, World};
+use crate::specimen::build::packing;
 use crate::specimen::lamination::{paper_flat_joint, parallel_bond_like};
-use crate::specimen::{bond, pack, BondSpec, GenesisParams, MatrixModel};
+use crate::specimen::{bond, BondSpec, GenesisParams, MatrixModel};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -27,6 +28,8 @@ pub struct BenchResult {
     pub rebuilds: u64,
     pub dt_s: f64,
     pub genesis_s: f64,
+    /// Whether the packing came from the cache (then `genesis_s` is bonding and settling only).
+    pub packing_cached: bool,
     pub seed: u64,
 }
 
@@ -62,6 +65,7 @@ pub fn run(
     steps: u64,
     threads: usize,
     seed: u64,
+    cache_dir: Option<&std::path::Path>,
 ) -> anyhow::Result<BenchResult> {
     let fj = paper_flat_joint();
     // Stiffness ratio 1.5 (Table 6's 0.1 is audited elsewhere); strengths high enough that the
@@ -85,7 +89,9 @@ pub fn run(
             parallel: threads > 1,
             ..SimParams::default()
         };
-        let (mut w, _) = pack(&g, sim)?;
+        // The packing is cached by content hash (50,000 discs take minutes to pack); a cached
+        // one gives the same discs as a fresh one.
+        let (mut w, _, _, from_cache) = packing(&g, sim, cache_dir)?;
         bond(
             &mut w,
             &BondSpec {
@@ -124,6 +130,7 @@ pub fn run(
             rebuilds: w.rebuilds - r0,
             dt_s: w.dt(),
             genesis_s,
+            packing_cached: from_cache,
             seed,
         })
     })

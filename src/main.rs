@@ -114,6 +114,9 @@ enum Command {
         threads: Vec<usize>,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Where packings are cached ("none" packs afresh every run).
+        #[arg(long, default_value = "cache/bench")]
+        cache: String,
     },
 }
 
@@ -378,7 +381,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             steps,
             threads,
             seed,
+            cache,
         } => {
+            let cache_dir = (cache != "none").then(|| std::path::PathBuf::from(&cache));
             let models: Vec<&str> = match model.as_str() {
                 "all" => vec!["parallel_bond", "flat_joint"],
                 m => vec![m],
@@ -390,7 +395,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             for &n in &sizes {
                 for m in &models {
                     for &t in &threads {
-                        let r = shale_dem::bench::run(m, n, steps, t, seed)?;
+                        let r = shale_dem::bench::run(m, n, steps, t, seed, cache_dir.as_deref())?;
                         println!("{}", serde_json::to_string(&r)?);
                     }
                 }
