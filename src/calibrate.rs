@@ -469,6 +469,8 @@ pub struct Outcome {
     pub trace: Vec<Evaluation>,
     pub simulations: usize,
     pub wall_s: f64,
+    /// Why the iteration stopped.
+    pub stop: String,
 }
 
 /// Runs the calibration. `bar` counts simulations.
@@ -506,10 +508,15 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     };
     status(bar, 0, &best);
 
-    // Similarity step.
-    let r = problem.residuals(&best.sims);
-    let (re, rp) = ((r[0] + r[1]) / 2.0, (r[2] + r[3] + r[4] + r[5]) / 4.0);
-    if re.is_finite() && rp.is_finite() {
+    // Similarity steps: every stiffness by the mean modulus error, every strength by the mean
+    // peak error. Exact in the quasi-static, scale-free limit; repeated while it helps (the
+    // second step corrects what the first one's nonlinearity left), at most twice.
+    for _ in 0..2 {
+        let r = problem.residuals(&best.sims);
+        let (re, rp) = ((r[0] + r[1]) / 2.0, (r[2] + r[3] + r[4] + r[5]) / 4.0);
+        if !(re.is_finite() && rp.is_finite()) || re.abs().max(rp.abs()) < 0.02 {
+            break;
+        }
         let x: Vec<f64> = problem
             .knobs
             .iter()
@@ -517,9 +524,10 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             .map(|(k, v)| v * (-(if k.is_stiffness() { re } else { rp })).exp())
             .collect();
         let e = eval(&[x])?.remove(0);
-        if e.objective < best.objective {
-            best = e;
+        if e.objective >= best.objective {
+            break;
         }
+        best = e;
     }
     history.push(best.objective);
     status(bar, 1, &best);
@@ -532,9 +540,27 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     // Whether the Jacobian is a finite-difference one at the current best point (refreshing
     // it again before the point moves would give the same matrix).
     let mut fresh = false;
+    let mut stop = format!("iteration limit ({})", problem.max_iterations);
+    // Objective before the last two accepted steps, for the stall test.
+    let mut accepted: Vec<f64> = vec![best.objective];
     for it in 2..=problem.max_iterations.max(1) {
         if problem.hits(&best.sims) == 6 {
+            stop = "every target within tolerance".to_string();
             break;
+        }
+        if rejected >= 2 && fresh {
+            // Two damped steps along a Jacobian just measured at this point both failed:
+            // what is left of the objective is below what the packing noise lets it resolve.
+            stop = "two steps from a fresh Jacobian rejected (noise floor)".to_string();
+            break;
+        }
+        if accepted.len() >= 3 {
+            let a = accepted[accepted.len() - 3];
+            let b = accepted[accepted.len() - 1];
+            if a - b < 0.02 * a {
+                stop = "the last two accepted steps gained less than 2%".to_string();
+                break;
+            }
         }
         let x = log(&best.values);
         let r = problem.residuals(&best.sims);
@@ -582,6 +608,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             jac = Some(j + dj);
             fresh = false;
             best = e;
+            accepted.push(best.objective);
             lambda = (lambda / 3.0).max(1e-4);
             rejected = 0;
         } else {
@@ -599,6 +626,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         trace,
         simulations: counter.load(Ordering::Relaxed),
         wall_s: t0.elapsed().as_secs_f64(),
+        stop,
     })
 }
 
@@ -636,11 +664,11 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
     Calibration {
         method: format!(
             "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
-             a similarity step (all stiffnesses by the mean modulus error, all strengths by the \
+             similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
              Broyden updates. Each evaluation runs UCS and point load in both orientations on \
              the same {} specimens (common random numbers). {} simulations, {:.0} s on this \
-             machine. {}",
+             machine; stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()
@@ -650,6 +678,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             problem.seeds.len(),
             out.simulations,
             out.wall_s,
+            out.stop,
             method_note
         ),
         parameters,
