@@ -46,6 +46,10 @@ enum Command {
         /// ucs or point_load.
         #[arg(long, default_value = "ucs")]
         test: String,
+        /// A protocol's key in summary.json (`rock`, `specimen`, `published`); default: the
+        /// primary result.
+        #[arg(long)]
+        protocol: Option<String>,
     },
     /// Repeat one test while varying one setting (loading rate or resolution); prints a JSON
     /// line per value with the peak and its change from the previous value.
@@ -214,17 +218,49 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             min_r2,
             summary,
             test,
+            protocol,
         } => {
             let s = shale_dem::report::Summary::read(&summary)
                 .with_context(|| format!("reading {}", summary.display()))?;
-            let r2 = match test.as_str() {
-                "ucs" => s.stats.ucs.r2,
-                "point_load" | "pl" => s.stats.point_load.r2,
+            let ucs = match test.as_str() {
+                "ucs" => true,
+                "point_load" | "pl" => false,
                 other => anyhow::bail!("unknown test '{other}': ucs or point_load"),
+            };
+            let (r2, which) = match &protocol {
+                None => (
+                    if ucs {
+                        s.stats.ucs.r2
+                    } else {
+                        s.stats.point_load.r2
+                    },
+                    "primary".to_string(),
+                ),
+                Some(key) => {
+                    let p = s
+                        .protocols
+                        .iter()
+                        .find(|p| &p.key == key)
+                        .with_context(|| {
+                            format!(
+                                "{} has no protocol '{key}' (it has: {})",
+                                summary.display(),
+                                s.protocols
+                                    .iter()
+                                    .map(|p| p.key.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            )
+                        })?;
+                    (
+                        if ucs { p.r2_ucs } else { p.r2_pl },
+                        format!("protocol {key}"),
+                    )
+                }
             };
             let ok = r2 >= min_r2;
             println!(
-                "{}: {test} R2 = {r2:.4}, required >= {min_r2} ({})",
+                "{}: {which} {test} R2 = {r2:.4}, required >= {min_r2} ({})",
                 if ok { "pass" } else { "FAIL" },
                 summary.display()
             );

@@ -914,6 +914,35 @@ fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
     out
 }
 
+/// How many mean disc diameters a lamina is thick; below about 4 a lamina is a column of one or
+/// two discs and the parallel strength depends on the resolution (see the README's resolution
+/// study, where the parallel UCS roughly doubles with each doubling of the disc count).
+pub fn lamina_thickness_in_discs(study: &Study) -> Option<f64> {
+    let lam = study.lamination.as_ref()?;
+    let mean_diameter = study.rmin * (1.0 + study.radius_ratio);
+    Some(lam.spacing / mean_diameter)
+}
+
+fn lamina_resolution(study: &Study) -> Vec<String> {
+    match lamina_thickness_in_discs(study) {
+        Some(k) if k < 4.0 => vec![format!(
+            "Resolution: a lamina ({:.1} mm) is {k:.1} mean disc diameters thick (smallest \
+             radius {:.2} mm), so between two smooth-joint planes stand columns one or two discs \
+             wide. The parallel strength is then a property of the discretisation as much as of \
+             the rock: in the resolution study (README) the mean parallel UCS of four specimens \
+             roughly doubles with each doubling of the disc count, and every calibrated \
+             micro-parameter holds for this resolution only. Resolving the laminae (4 or more \
+             discs across) needs discs about {:.1} times smaller, about {:.0} times the disc \
+             count per test.",
+            study.lamination.as_ref().map_or(0.0, |l| l.spacing * 1e3),
+            study.rmin * 1e3,
+            4.0 / k,
+            (4.0 / k).powi(2)
+        )],
+        _ => Vec::new(),
+    }
+}
+
 /// Assembles the report input from a finished run.
 pub fn report_input(
     study: &Study,
@@ -982,6 +1011,7 @@ pub fn report_input(
     if let Some(c) = &run.calibrated {
         input.discrepancy.extend(calibration_limits(&c.file.record));
     }
+    input.discrepancy.extend(lamina_resolution(study));
     let extra = std::mem::take(&mut input.discrepancy);
     input.discrepancy = discrepancy(
         primary.study,
