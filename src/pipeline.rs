@@ -68,7 +68,7 @@ pub struct Calibrated {
     pub file: crate::calibrate::CalibratedFile,
     pub study: Study,
     pub rock: Vec<Twin>,
-    /// The fit after two similarity steps.
+    /// The fit: per specimen, the nearer of a similarity-step and a secant-step trial.
     pub fit: Vec<Twin>,
     /// Each fitted specimen rerun with the others' mean strength scale.
     pub loo: Vec<Twin>,
@@ -241,7 +241,8 @@ fn lab_and_sim(lab: &LabData, t: &Twin) -> Option<(f64, f64)> {
 /// Specimen-level fit (the paper's protocol): each specimen's strengths scaled by
 /// lab / simulated of its twin (times the scale that twin already had). Peaks scale with the
 /// strengths in the quasi-static limit (similarity), so each step lands near the lab value;
-/// the pipeline takes two steps and the report shows how near they land.
+/// the pipeline takes this step, then a secant step (`fit_jobs_secant`), and the report shows
+/// how near they land.
 pub fn fit_jobs(lab: &LabData, twins: &[Twin]) -> Vec<TwinJob> {
     twins
         .iter()
@@ -251,6 +252,59 @@ pub fn fit_jobs(lab: &LabData, twins: &[Twin]) -> Vec<TwinJob> {
                 strength_scale: Some(t.job.strength_scale.unwrap_or(1.0) * l / s),
                 ..t.job.clone()
             })
+        })
+        .collect()
+}
+
+/// The fit's second step, a secant step in log space: from a specimen's two runs (strength
+/// scale, peak) it takes the measured exponent `a` of peak ~ scale^a and scales by
+/// (lab / peak)^(1/a). When failure changes mode with the strength scale `a` is far from 1
+/// and the similarity step under- or overshoots. Against noise, an exponent below 0.25 (or a
+/// pair of runs too close to measure it) falls back to a similarity step, one above 4 is
+/// taken as 4, and the step's factor is kept within [1/4, 4].
+pub fn fit_jobs_secant(lab: &LabData, before: &[Twin], after: &[Twin]) -> Vec<TwinJob> {
+    after
+        .iter()
+        .filter_map(|t| {
+            let (l, s1) = lab_and_sim(lab, t)?;
+            let k1 = t.job.strength_scale.unwrap_or(1.0);
+            let prev = before
+                .iter()
+                .find(|b| b.job.sample_id == t.job.sample_id && b.job.test == t.job.test);
+            let exponent = prev
+                .and_then(|b| {
+                    let (_, s0) = lab_and_sim(lab, b)?;
+                    let k0 = b.job.strength_scale.unwrap_or(1.0);
+                    let dk = (k1 / k0).ln();
+                    (s0 > 0.0 && dk.abs() > 0.05).then(|| (s1 / s0).ln() / dk)
+                })
+                .filter(|a| *a >= 0.25)
+                .map_or(1.0, |a| a.min(4.0));
+            (s1 > 0.0).then(|| TwinJob {
+                strength_scale: Some(k1 * (l / s1).powf(1.0 / exponent).clamp(0.25, 4.0)),
+                ..t.job.clone()
+            })
+        })
+        .collect()
+}
+
+/// Each specimen's run nearest its lab value (in log ratio) among its trials `a` and `b`,
+/// as a trial-and-error calibration keeps its best trial. A point-load peak can jump with a
+/// small strength change (the fracture takes another path), so the later trial is not
+/// always the nearer one.
+pub fn closest_trials(lab: &LabData, a: &[Twin], b: &[Twin]) -> Vec<Twin> {
+    let miss = |t: &Twin| {
+        lab_and_sim(lab, t)
+            .filter(|(l, s)| *l > 0.0 && *s > 0.0)
+            .map_or(f64::INFINITY, |(l, s)| (s / l).ln().abs())
+    };
+    a.iter()
+        .map(|ta| {
+            b.iter()
+                .find(|tb| tb.job.sample_id == ta.job.sample_id && tb.job.test == ta.job.test)
+                .filter(|tb| miss(tb) < miss(ta))
+                .unwrap_or(ta)
+                .clone()
         })
         .collect()
 }
@@ -299,7 +353,8 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
             let cal = file.apply(study, &sha)?;
             let (rock, r1) = run_twins(&cal, &plan(&cal, &lab), bars)?;
             let (fit1, r2) = run_twins(&cal, &fit_jobs(&lab, &rock), bars)?;
-            let (fit, r3) = run_twins(&cal, &fit_jobs(&lab, &fit1), bars)?;
+            let (fit2, r3) = run_twins(&cal, &fit_jobs_secant(&lab, &rock, &fit1), bars)?;
+            let fit = closest_trials(&lab, &fit1, &fit2);
             let (loo, r4) = run_twins(&cal, &loo_jobs(&fit), bars)?;
             resumed += r1 + r2 + r3 + r4;
             Some(Calibrated {
@@ -856,7 +911,9 @@ pub fn protocol_runs<'a>(study: &'a Study, run: &'a StudyRun) -> Vec<ProtocolRun
         title: "Specimen-level fit (the paper's protocol)".into(),
         kind: ProtocolKind::Fit,
         description: "Each specimen's strengths scaled by lab / simulated of its rock-level \
-            twin and rerun, twice (two similarity steps): fitted to the very values it is \
+            twin and rerun, then rescaled by a secant step in log space (the exponent of peak \
+            against strength scale measured from its two runs) and rerun; the nearer of the \
+            two trials is kept. Fitted to the very values it is \
             compared with, so its R2 is not a prediction; the leave-one-out R2 is."
             .into(),
         study: &c.study,
