@@ -268,24 +268,32 @@ pub fn fit_jobs_secant(lab: &LabData, before: &[Twin], after: &[Twin]) -> Vec<Tw
         .filter_map(|t| {
             let (l, s1) = lab_and_sim(lab, t)?;
             let k1 = t.job.strength_scale.unwrap_or(1.0);
-            let prev = before
+            let previous = before
                 .iter()
-                .find(|b| b.job.sample_id == t.job.sample_id && b.job.test == t.job.test);
-            let exponent = prev
+                .find(|b| b.job.sample_id == t.job.sample_id && b.job.test == t.job.test)
                 .and_then(|b| {
                     let (_, s0) = lab_and_sim(lab, b)?;
-                    let k0 = b.job.strength_scale.unwrap_or(1.0);
-                    let dk = (k1 / k0).ln();
-                    (s0 > 0.0 && dk.abs() > 0.05).then(|| (s1 / s0).ln() / dk)
-                })
-                .filter(|a| *a >= 0.25)
-                .map_or(1.0, |a| a.min(4.0));
+                    Some((b.job.strength_scale.unwrap_or(1.0), s0))
+                });
             (s1 > 0.0).then(|| TwinJob {
-                strength_scale: Some(k1 * (l / s1).powf(1.0 / exponent).clamp(0.25, 4.0)),
+                strength_scale: Some(secant_scale(previous, (k1, s1), l)),
                 ..t.job.clone()
             })
         })
         .collect()
+}
+
+/// The strength scale of the secant step from the runs `(scale, peak)` `previous` and
+/// `current` towards the peak `lab` (see `fit_jobs_secant`).
+pub fn secant_scale(previous: Option<(f64, f64)>, (k1, s1): (f64, f64), lab: f64) -> f64 {
+    let exponent = previous
+        .and_then(|(k0, s0)| {
+            let dk = (k1 / k0).ln();
+            (s0 > 0.0 && dk.abs() > 0.05).then(|| (s1 / s0).ln() / dk)
+        })
+        .filter(|a| *a >= 0.25)
+        .map_or(1.0, |a| a.min(4.0));
+    k1 * (lab / s1).powf(1.0 / exponent).clamp(0.25, 4.0)
 }
 
 /// Each specimen's run nearest its lab value (in log ratio) among its trials `a` and `b`,
@@ -1107,4 +1115,38 @@ fn created_now() -> String {
         (rem % 3600) / 60,
         rem % 60
     )
+}
+
+#[cfg(test)]
+mod fit_tests {
+    use super::secant_scale;
+
+    #[test]
+    fn secant_step_lands_on_a_power_law_response() {
+        // peak = 3 k^0.5: runs at k = 1 and 2, lab peak 6 -> k = 4 exactly (factor 2, within
+        // the clamp), where a similarity step would give 2*sqrt(2).
+        let peak = |k: f64| 3.0 * k.sqrt();
+        let k = secant_scale(Some((1.0, peak(1.0))), (2.0, peak(2.0)), 6.0);
+        assert!((k - 4.0).abs() < 1e-12, "{k}");
+        // A super-linear response (exponent 2) steps less than similarity would.
+        let peak2 = |k: f64| 3.0 * k * k;
+        let k2 = secant_scale(Some((1.0, peak2(1.0))), (1.5, peak2(1.5)), 12.0);
+        assert!((k2 - 2.0).abs() < 1e-12, "{k2}");
+    }
+
+    #[test]
+    fn secant_step_falls_back_to_similarity_on_noise_and_is_bounded() {
+        // Peak fell as the strength rose (noise): similarity step k1 * lab / s1.
+        let k = secant_scale(Some((1.0, 5.0)), (2.0, 4.0), 6.0);
+        assert!((k - 3.0).abs() < 1e-12, "{k}");
+        // Runs too close to measure the exponent: similarity too.
+        let k = secant_scale(Some((1.0, 5.0)), (1.01, 5.2), 6.0);
+        assert!((k - 1.01 * 6.0 / 5.2).abs() < 1e-12, "{k}");
+        // No earlier run: similarity.
+        assert!((secant_scale(None, (2.0, 4.0), 6.0) - 3.0).abs() < 1e-12);
+        // A flat response (exponent 0.3) would ask for a factor of 10^(1/0.3); capped at 4.
+        let flat = |k: f64| k.powf(0.3);
+        let k = secant_scale(Some((1.0, flat(1.0))), (2.0, flat(2.0)), 10.0 * flat(2.0));
+        assert!((k - 8.0).abs() < 1e-9, "{k}");
+    }
 }
