@@ -1004,7 +1004,16 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
             4.0 / k,
             (4.0 / k).powi(2)
         )],
-        _ => Vec::new(),
+        Some(k) => vec![format!(
+            "Resolution: a lamina ({:.1} mm, an effective weak-plane spacing; the thin sections \
+             show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
+             {:.2} mm). At 4 or more the resolution study (README) found the mean UCS within \
+             10% of its value at double the disc count; below that the parallel strength \
+             depends on the disc size.",
+            study.lamination.as_ref().map_or(0.0, |l| l.spacing * 1e3),
+            study.rmin * 1e3,
+        )],
+        None => Vec::new(),
     }
 }
 
