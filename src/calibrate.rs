@@ -4,13 +4,16 @@
 //!
 //! The method works in log space on the chosen knobs (positive micro-parameters):
 //! 1. Evaluate the start point (the config's `[matrix]` and `[lamination]`).
-//! 2. Similarity step. A bonded packing with linear contacts is self-similar: scaling every
+//! 2. Similarity steps. A bonded packing with linear contacts is self-similar: scaling every
 //!    stiffness by k scales the moduli by k and leaves the peaks alone; scaling every strength
 //!    by s scales the peaks by s (in the quasi-static limit). So the stiffness knobs move
-//!    together by the mean log error of the moduli, the strength knobs by that of the peaks.
+//!    together by the mean log error of the moduli, the strength knobs by that of the peaks;
+//!    repeated once while it helps.
 //! 3. Levenberg-Marquardt on the log residuals r = ln(sim / target), Jacobian by forward
 //!    differences (one evaluation per knob, all in parallel), Broyden updates after accepted
-//!    steps, a fresh Jacobian after two rejected steps; steps capped at a factor of 2.
+//!    steps, a fresh Jacobian after two rejected steps; steps capped at a factor of 2. It stops
+//!    when every target is within tolerance, when two steps from a fresh Jacobian fail (the
+//!    noise floor), when two accepted steps gain under 2%, or at the iteration limit.
 //!
 //! Every evaluation runs each test in both orientations on the same `seeds` specimens (common
 //! random numbers: packing noise is the same at every point, so it cannot steer the search),
@@ -356,9 +359,15 @@ impl Problem {
         bar: &ProgressBar,
         counter: &AtomicUsize,
     ) -> anyhow::Result<Vec<Evaluation>> {
-        let studies: Vec<Study> = points
+        let configs: Vec<RawConfig> = points.iter().map(|v| self.raw_at(v)).collect();
+        // The cache key of a simulation starts with its config as JSON.
+        let raws: Vec<String> = configs
             .iter()
-            .map(|v| Study::from_raw(self.raw_at(v), &self.config_path, String::new()))
+            .map(serde_json::to_string)
+            .collect::<Result<_, _>>()?;
+        let studies: Vec<Study> = configs
+            .into_iter()
+            .map(|raw| Study::from_raw(raw, &self.config_path, String::new()))
             .collect::<Result<_, _>>()?;
         let tests = [
             (TestKind::Ucs, 0.0),
@@ -371,10 +380,6 @@ impl Problem {
                 (0..tests.len()).flat_map(move |t| self.seeds.iter().map(move |s| (p, t, *s)))
             })
             .collect();
-        let raws: Vec<String> = points
-            .iter()
-            .map(|v| serde_json::to_string(&self.raw_at(v)))
-            .collect::<Result<_, _>>()?;
         let out: Vec<anyhow::Result<(f64, f64)>> = jobs
             .par_iter()
             .map(|&(p, t, seed)| {

@@ -238,6 +238,11 @@ fn lab_and_sim(lab: &LabData, t: &Twin) -> Option<(f64, f64)> {
     }
 }
 
+/// Whether two twins are runs of the same specimen and test (in different protocols or trials).
+fn same_specimen(a: &Twin, b: &Twin) -> bool {
+    a.job.sample_id == b.job.sample_id && a.job.test == b.job.test
+}
+
 /// Specimen-level fit (the paper's protocol): each specimen's strengths scaled by
 /// lab / simulated of its twin (times the scale that twin already had). Peaks scale with the
 /// strengths in the quasi-static limit (similarity), so each step lands near the lab value;
@@ -268,13 +273,10 @@ pub fn fit_jobs_secant(lab: &LabData, before: &[Twin], after: &[Twin]) -> Vec<Tw
         .filter_map(|t| {
             let (l, s1) = lab_and_sim(lab, t)?;
             let k1 = t.job.strength_scale.unwrap_or(1.0);
-            let previous = before
-                .iter()
-                .find(|b| b.job.sample_id == t.job.sample_id && b.job.test == t.job.test)
-                .and_then(|b| {
-                    let (_, s0) = lab_and_sim(lab, b)?;
-                    Some((b.job.strength_scale.unwrap_or(1.0), s0))
-                });
+            let previous = before.iter().find(|b| same_specimen(b, t)).and_then(|b| {
+                let (_, s0) = lab_and_sim(lab, b)?;
+                Some((b.job.strength_scale.unwrap_or(1.0), s0))
+            });
             (s1 > 0.0).then(|| TwinJob {
                 strength_scale: Some(secant_scale(previous, (k1, s1), l)),
                 ..t.job.clone()
@@ -309,7 +311,7 @@ pub fn closest_trials(lab: &LabData, a: &[Twin], b: &[Twin]) -> Vec<Twin> {
     a.iter()
         .map(|ta| {
             b.iter()
-                .find(|tb| tb.job.sample_id == ta.job.sample_id && tb.job.test == ta.job.test)
+                .find(|tb| same_specimen(tb, ta))
                 .filter(|tb| miss(tb) < miss(ta))
                 .unwrap_or(ta)
                 .clone()
@@ -341,15 +343,14 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
     let settings = study.raw.calibration.clone().unwrap_or_default();
     let file = match settings.mode.as_str() {
         "off" => None,
-        "run" => {
-            crate::calibrate::run(study, &lab, bars)?;
+        "run" | "file" => {
+            if settings.mode == "run" {
+                crate::calibrate::run(study, &lab, bars)?;
+            }
             Some(crate::calibrate::CalibratedFile::read(
                 &settings.file_path(&study.config_path),
             )?)
         }
-        "file" => Some(crate::calibrate::CalibratedFile::read(
-            &settings.file_path(&study.config_path),
-        )?),
         other => anyhow::bail!(
             "config {}: calibration.mode '{other}': use off, file or run",
             study.config_path.display()
@@ -777,24 +778,15 @@ fn loo_of<T>(
 /// strengths (similarity) the recalibrated model predicts sim_i * mean_others / mean_all.
 fn rock_loo(r: &Rows) -> anyhow::Result<crate::report::model::Loo> {
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let ucs_all = |o: Orientation| {
-        mean(
-            &r.ucs
-                .iter()
-                .filter(|x| x.orientation == o)
-                .map(|x| x.lab_mpa)
-                .collect::<Vec<_>>(),
-        )
-    };
-    let pl_all = |o: Orientation| {
-        mean(
-            &r.point_load
-                .iter()
-                .filter(|x| x.orientation == o)
-                .map(|x| x.lab_force_kn)
-                .collect::<Vec<_>>(),
-        )
-    };
+    let ucs_lab: Vec<(Orientation, f64)> =
+        r.ucs.iter().map(|x| (x.orientation, x.lab_mpa)).collect();
+    let pl_lab: Vec<(Orientation, f64)> = r
+        .point_load
+        .iter()
+        .map(|x| (x.orientation, x.lab_force_kn))
+        .collect();
+    let ucs_all = |o: Orientation| orientation_mean(&ucs_lab, o);
+    let pl_all = |o: Orientation| orientation_mean(&pl_lab, o);
     let u_others = loo_of(&r.ucs, |x| (true, x.orientation), |x| x.lab_mpa, mean);
     let p_others = loo_of(
         &r.point_load,
@@ -989,32 +981,32 @@ pub fn lamina_thickness_in_discs(study: &Study) -> Option<f64> {
 }
 
 fn lamina_resolution(study: &Study) -> Vec<String> {
-    match lamina_thickness_in_discs(study) {
-        Some(k) if k < 4.0 => vec![format!(
-            "Resolution: a lamina ({:.1} mm) is {k:.1} mean disc diameters thick (smallest \
-             radius {:.2} mm), so between two smooth-joint planes stand columns one or two discs \
-             wide. The parallel strength is then a property of the discretisation as much as of \
-             the rock: in the resolution study (README) the mean parallel UCS of four specimens \
-             roughly doubles with each doubling of the disc count, and every calibrated \
-             micro-parameter holds for this resolution only. Resolving the laminae (4 or more \
-             discs across) needs discs about {:.1} times smaller, about {:.0} times the disc \
-             count per test.",
-            study.lamination.as_ref().map_or(0.0, |l| l.spacing * 1e3),
-            study.rmin * 1e3,
+    let (Some(lam), Some(k)) = (&study.lamination, lamina_thickness_in_discs(study)) else {
+        return Vec::new();
+    };
+    let (spacing_mm, rmin_mm) = (lam.spacing * 1e3, study.rmin * 1e3);
+    vec![if k < 4.0 {
+        format!(
+            "Resolution: a lamina ({spacing_mm:.1} mm) is {k:.1} mean disc diameters thick \
+             (smallest radius {rmin_mm:.2} mm), so between two smooth-joint planes stand columns \
+             one or two discs wide. The parallel strength is then a property of the \
+             discretisation as much as of the rock: in the resolution study (README) the mean \
+             parallel UCS of four specimens roughly doubles with each doubling of the disc \
+             count, and every calibrated micro-parameter holds for this resolution only. \
+             Resolving the laminae (4 or more discs across) needs discs about {:.1} times \
+             smaller, about {:.0} times the disc count per test.",
             4.0 / k,
             (4.0 / k).powi(2)
-        )],
-        Some(k) => vec![format!(
-            "Resolution: a lamina ({:.1} mm, an effective weak-plane spacing; the thin sections \
-             show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
-             {:.2} mm). At 4 or more the resolution study (README) found the mean UCS within \
-             10% of its value at double the disc count; below that the parallel strength \
-             depends on the disc size.",
-            study.lamination.as_ref().map_or(0.0, |l| l.spacing * 1e3),
-            study.rmin * 1e3,
-        )],
-        None => Vec::new(),
-    }
+        )
+    } else {
+        format!(
+            "Resolution: a lamina ({spacing_mm:.1} mm, an effective weak-plane spacing; the thin \
+             sections show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
+             {rmin_mm:.2} mm). At 4 or more the resolution study (README) found the mean UCS \
+             within 10% of its value at double the disc count; below that the parallel strength \
+             depends on the disc size."
+        )
+    }]
 }
 
 /// Assembles the report input from a finished run.
@@ -1082,11 +1074,12 @@ pub fn report_input(
             Vec::new()
         },
     };
-    if let Some(c) = &run.calibrated {
-        input.discrepancy.extend(calibration_limits(&c.file.record));
-    }
-    input.discrepancy.extend(lamina_resolution(study));
-    let extra = std::mem::take(&mut input.discrepancy);
+    let mut extra = run
+        .calibrated
+        .as_ref()
+        .map(|c| calibration_limits(&c.file.record))
+        .unwrap_or_default();
+    extra.extend(lamina_resolution(study));
     input.discrepancy = discrepancy(
         primary.study,
         &input,
