@@ -625,12 +625,13 @@ pub fn discrepancy(
         .collect();
     out.push(format!(
         "Numerical convergence: these peaks come from {} loading at {} m/s platen closing speed \
-         with {}-{} discs per UCS specimen. The speed comes from a rate study (the mean UCS \
-         changes by less than 3% when it is halved; `sweep --param speed`, checked in \
-         `tests/lab`), but single specimens still move by several per cent between speeds, \
-         and the resolution is not converged: doubling the disc count raises the UCS by tens \
-         of per cent for the calibrated parameters (`sweep --param rmin`; README). The \
-         simulated values carry that numerical uncertainty on top of their seed scatter.",
+         with {}-{} discs per UCS specimen. The speed comes from a rate study on a stiff test \
+         rock (the mean UCS changes by less than 3% when it is halved; `sweep --param speed`, \
+         checked in `tests/lab`), but it is not quasi-static for the shipped calibration: with \
+         its weak joints the mean parallel UCS of four specimens falls by 8% and then 6% per \
+         halving of the speed (README). Doubling the disc count changed the mean UCS by under \
+         10% (resolution, below). The simulated values carry that numerical uncertainty on \
+         top of their seed scatter.",
         if study.ucs.equilibrium_ratio.is_some() {
             "stepped (equilibrium)"
         } else {
