@@ -10,15 +10,17 @@
 //!    together by the mean log error of the moduli, the strength knobs by that of the peaks;
 //!    repeated once while it helps.
 //! 3. Levenberg-Marquardt on the log residuals r = ln(sim / target), Jacobian by forward
-//!    differences (one evaluation per knob, all in parallel), Broyden updates after accepted
-//!    steps, a fresh Jacobian after two rejected steps; steps capped at a factor of 2. It stops
+//!    differences (one evaluation per knob, all in parallel; a difference point better than
+//!    the best is moved to at once), Broyden updates after accepted steps, a fresh Jacobian
+//!    after two rejected steps; steps capped at a factor of 2. It stops
 //!    when every target is within tolerance, when two steps from a fresh Jacobian fail (the
 //!    noise floor), when two accepted steps gain under 2%, or at the iteration limit.
 //!
 //! Every evaluation runs each test in both orientations on the same `seeds` specimens (common
 //! random numbers: packing noise is the same at every point, so it cannot steer the search),
 //! all simulations of an evaluation (and of all finite-difference points) in parallel with
-//! rayon. One serial engine per simulation: the result does not depend on the thread count.
+//! rayon, the longest first. One serial engine per simulation: the result does not depend on
+//! the thread count.
 
 use crate::config::{RawConfig, Study};
 use crate::data::{LabData, Orientation};
@@ -29,7 +31,6 @@ use crate::simulate::{simulate, TestKind};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::{DMatrix, DVector};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -304,6 +305,33 @@ pub fn calibration_seeds(master: u64, n: usize) -> Vec<u64> {
         .collect()
 }
 
+/// Runs `f` on every job, on all of rayon's threads, handing the jobs out in the given order
+/// (a pull queue, where `par_iter` would split the list in halves): the caller puts the long
+/// jobs first. The results are in job order whichever thread ran each.
+fn longest_first<J: Sync, R: Send>(jobs: &[J], f: impl Fn(&J) -> R + Sync) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<R>>> =
+        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    rayon::scope(|s| {
+        for _ in 0..rayon::current_num_threads().min(jobs.len()) {
+            s.spawn(|_| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = jobs.get(k) else { break };
+                let r = f(job);
+                *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every job index below the length was taken by a worker")
+        })
+        .collect()
+}
+
 impl Problem {
     /// The problem of a loaded study and its lab data.
     pub fn new(study: &Study, lab: &LabData) -> anyhow::Result<Problem> {
@@ -375,55 +403,54 @@ impl Problem {
             (TestKind::PointLoad, 0.0),
             (TestKind::PointLoad, 90.0),
         ];
-        let jobs: Vec<(usize, usize, u64)> = (0..points.len())
-            .flat_map(|p| {
-                (0..tests.len()).flat_map(move |t| self.seeds.iter().map(move |s| (p, t, *s)))
+        // Longest first (the perpendicular UCS test is the longest, point load the shortest):
+        // with a few long jobs per batch on a few cores, the batch ends when its last job does.
+        let order = [1usize, 0, 3, 2];
+        let jobs: Vec<(usize, usize, u64)> = order
+            .iter()
+            .flat_map(|&t| {
+                (0..points.len()).flat_map(move |p| self.seeds.iter().map(move |s| (p, t, *s)))
             })
             .collect();
-        let out: Vec<anyhow::Result<(f64, f64)>> = jobs
-            .par_iter()
-            .map(|&(p, t, seed)| {
-                let (test, angle) = tests[t];
-                // Every simulation is kept as soon as it finishes, keyed by everything that
-                // defines it, so an interrupted calibration resumes without redoing it.
-                let key = {
-                    use sha2::Digest;
-                    let text = format!(
-                        "{}|{test:?}|{angle}|{seed}|{}",
-                        raws[p],
-                        crate::simulate::GIT_COMMIT
-                    );
-                    format!("{:x}", sha2::Sha256::digest(text.as_bytes()))
-                };
-                let path = studies[p]
-                    .cache_dir
-                    .join("calibration")
-                    .join(format!("{}.json", &key[..24]));
-                if let Some(r) = std::fs::read_to_string(&path)
-                    .ok()
-                    .and_then(|t| serde_json::from_str::<(f64, f64)>(&t).ok())
-                {
-                    bar.inc(1);
-                    return Ok(r);
-                }
-                let (o, _) =
-                    simulate(&studies[p], test, angle, true, seed, |_| {}).with_context(|| {
-                        format!("calibration: {test:?} at {angle} deg, seed {seed}")
-                    })?;
-                counter.fetch_add(1, Ordering::Relaxed);
+        let out = longest_first(&jobs, |&(p, t, seed)| -> anyhow::Result<(f64, f64)> {
+            let (test, angle) = tests[t];
+            // Every simulation is kept as soon as it finishes, keyed by everything that
+            // defines it, so an interrupted calibration resumes without redoing it.
+            let key = {
+                use sha2::Digest;
+                let text = format!(
+                    "{}|{test:?}|{angle}|{seed}|{}",
+                    raws[p],
+                    crate::simulate::GIT_COMMIT
+                );
+                format!("{:x}", sha2::Sha256::digest(text.as_bytes()))
+            };
+            let path = studies[p]
+                .cache_dir
+                .join("calibration")
+                .join(format!("{}.json", &key[..24]));
+            if let Some(r) = std::fs::read_to_string(&path)
+                .ok()
+                .and_then(|t| serde_json::from_str::<(f64, f64)>(&t).ok())
+            {
                 bar.inc(1);
-                let r = match (o.ucs, o.point_load) {
-                    (Some(u), _) => (u.e_tangent, u.ucs),
-                    (_, Some(pl)) => (0.0, pl.peak_force),
-                    _ => (f64::NAN, f64::NAN),
-                };
-                if let Some(dir) = path.parent() {
-                    std::fs::create_dir_all(dir)?;
-                }
-                crate::simulate::write_atomic(&path, serde_json::to_string(&r)?.as_bytes())?;
-                Ok(r)
-            })
-            .collect();
+                return Ok(r);
+            }
+            let (o, _) = simulate(&studies[p], test, angle, true, seed, |_| {})
+                .with_context(|| format!("calibration: {test:?} at {angle} deg, seed {seed}"))?;
+            counter.fetch_add(1, Ordering::Relaxed);
+            bar.inc(1);
+            let r = match (o.ucs, o.point_load) {
+                (Some(u), _) => (u.e_tangent, u.ucs),
+                (_, Some(pl)) => (0.0, pl.peak_force),
+                _ => (f64::NAN, f64::NAN),
+            };
+            if let Some(dir) = path.parent() {
+                std::fs::create_dir_all(dir)?;
+            }
+            crate::simulate::write_atomic(&path, serde_json::to_string(&r)?.as_bytes())?;
+            Ok(r)
+        });
         let mut sums = vec![[0.0f64; 6]; points.len()];
         for (&(p, t, _), r) in jobs.iter().zip(out) {
             let (e, peak) = r?;
@@ -587,6 +614,20 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             fresh = true;
             lambda = 1e-2;
             rejected = 0;
+            // A difference point that beats the best is a step already paid for: move there.
+            // The Jacobian stays valid (along that knob it is exact by construction).
+            if let Some(e) = evals
+                .into_iter()
+                .filter(|e| e.objective < best.objective)
+                .min_by(|a, b| a.objective.total_cmp(&b.objective))
+            {
+                best = e;
+                accepted.push(best.objective);
+                fresh = false;
+                history.push(best.objective);
+                status(bar, it, &best);
+                continue;
+            }
         }
         let j = jac.as_ref().expect("Jacobian set above");
         let jtj = j.transpose() * j;

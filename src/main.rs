@@ -298,11 +298,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     other => anyhow::bail!("unknown sweep parameter '{other}': speed or rmin"),
                 }
                 let mut peaks = Vec::new();
-                let mut particles = 0;
+                let mut particles = Vec::new();
                 let mut wall = 0.0;
                 for &seed in &seeds {
                     let (o, _) = simulate(&study, kind, angle, !no_lamination, seed, |_| {})?;
-                    particles = o.specimen.particles;
+                    particles.push(o.specimen.particles);
                     wall += o.wall_s;
                     peaks.push(match (&o.ucs, &o.point_load) {
                         (Some(u), _) => u.ucs / 1e6,
