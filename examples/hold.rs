@@ -1,8 +1,14 @@
-//! Hold test: load a UCS specimen continuously to a strain, stop the platens and watch the
-//! platen stress relax. Usage: hold CONFIG SPEED STRAIN [SEED] [parallel|perpendicular]
+//! Hold test: load a UCS specimen continuously to a strain, stop the platens and watch what
+//! the specimen does at fixed platens: platen stress, new bond breaks by kind, kinetic energy,
+//! specimen width and mean particle speeds. A specimen below its quasi-static strength comes to
+//! rest (the kinetic energy decays to round-off); one above it keeps cracking and widening.
+//!
+//! Usage: hold CONFIG SPEED STRAIN [SEED] [parallel|perpendicular] [no-lamination]
 use shale_dem::config::Study;
-use shale_dem::lab::run_ucs;
+use shale_dem::dem::World;
+use shale_dem::lab::{horizontal_extent, run_ucs};
 use shale_dem::specimen::build::build;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
@@ -16,12 +22,11 @@ fn main() -> anyhow::Result<()> {
     } else {
         0.0
     };
-    let (w, _) = build(&study, study.ucs_size, angle, true, seed, true)?;
+    let laminated = a.get(5).map(|s| s.as_str()) != Some("no-lamination");
+    let (w, _) = build(&study, study.ucs_size, angle, laminated, seed, true)?;
     let (r, mut w) = run_ucs(w, &study.ucs, |_| {})?;
     let area = r.width * w.thickness;
-    let s = |w: &shale_dem::dem::World| {
-        0.5 * (w.walls[0].force[1].abs() + w.walls[1].force[1].abs()) / area
-    };
+    let s = |w: &World| 0.5 * (w.walls[0].force[1].abs() + w.walls[1].force[1].abs()) / area;
     let b0 = w.breaks.len();
     println!(
         "loaded: strain {:.3e} stress {:.4} MPa, steps {}, breaks {}",
@@ -33,14 +38,30 @@ fn main() -> anyhow::Result<()> {
     for v in w.walls.iter_mut() {
         v.velocity = [0.0; 2];
     }
-    for k in 0..20 {
+    for k in 0..60 {
         w.run(1000)?;
+        if k % 5 != 0 {
+            continue;
+        }
+        let mut kinds = BTreeMap::new();
+        for b in &w.breaks[b0..] {
+            *kinds
+                .entry(format!("{:?}/{:?}", b.mode, b.model))
+                .or_insert(0) += 1;
+        }
+        let p = &w.particles;
+        let n = p.len() as f64;
+        let vx = p.vx.iter().map(|v| v.abs()).sum::<f64>() / n;
+        let vy = p.vy.iter().map(|v| v.abs()).sum::<f64>() / n;
+        let (x0, x1) = horizontal_extent(&w);
         println!(
-            "hold {:>6}: stress {:.4} MPa, ufr {:.2e}, new breaks {}",
+            "hold {:>6}: stress {:.4} MPa, ufr {:.2e}, KE {:.2e} J, width {:.3} mm, \
+             mean |vx| {vx:.1e} |vy| {vy:.1e} m/s, new breaks {kinds:?}",
             (k + 1) * 1000,
             s(&w) / 1e6,
             w.unbalanced_force_ratio(),
-            w.breaks.len() - b0
+            p.kinetic_energy(),
+            (x1 - x0) * 1e3,
         );
     }
     Ok(())

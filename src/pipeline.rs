@@ -627,11 +627,16 @@ pub fn discrepancy(
         "Numerical convergence: these peaks come from {} loading at {} m/s platen closing speed \
          with {}-{} discs per UCS specimen. The speed comes from a rate study on a stiff test \
          rock (the mean UCS changes by less than 3% when it is halved; `sweep --param speed`, \
-         checked in `tests/lab`), but it is not quasi-static for the shipped calibration: with \
-         its weak joints the mean parallel UCS of four specimens falls by 8% and then 6% per \
-         halving of the speed (README). Doubling the disc count changed the mean UCS by under \
-         10% (resolution, below). The simulated values carry that numerical uncertainty on \
-         top of their seed scatter.",
+         checked in `tests/lab`), but it is not quasi-static for the shipped calibration. The \
+         mean parallel UCS of four specimens falls by 8%, 6% and 5% per halving of the speed \
+         down to 0.003 m/s, the parallel point-load force by 9% and 5%; the perpendicular \
+         values move like a change of seed. Held at 83% of its peak, a laminated specimen \
+         keeps cracking and its laminae bow apart, where an unlaminated one comes to rest: \
+         the laminae fail by an instability that a test at finite speed outruns. The \
+         parallel UCS and point-load values here are therefore upper bounds: extrapolated in \
+         speed, the quasi-static parallel UCS is some 30% lower (README, rate study). \
+         Doubling the disc count changed the mean UCS by under 10% (resolution, below). The \
+         simulated values carry that numerical uncertainty on top of their seed scatter.",
         if study.ucs.equilibrium_ratio.is_some() {
             "stepped (equilibrium)"
         } else {
