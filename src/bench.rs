@@ -10,6 +10,9 @@ use crate::specimen::{bond, BondSpec, GenesisParams, MatrixModel};
 use serde::Serialize;
 use std::time::Instant;
 
+/// The warm-up gives up after this many steps.
+const MAX_WARMUP_STEPS: u64 = 20_000;
+
 /// One benchmark run, printed as a JSON line.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
@@ -28,6 +31,11 @@ pub struct BenchResult {
     pub rebuilds: u64,
     pub dt_s: f64,
     pub genesis_s: f64,
+    /// Steps before the timed window: until every disc moves with a normal (not subnormal)
+    /// velocity, so the loading front has crossed the specimen.
+    pub warmup_steps: u64,
+    /// Cost of those steps (the transient the front is), per particle-step.
+    pub warmup_ns_per_particle_step: f64,
     /// Whether the packing came from the cache (then `genesis_s` is bonding and settling only).
     pub packing_cached: bool,
     pub seed: u64,
@@ -105,8 +113,27 @@ pub fn run(
         crate::specimen::genesis::settle(&mut w, 1e-3, 5000)?;
         add_platens(&mut w, fj.emod, 0.05);
         let genesis_s = t0.elapsed().as_secs_f64();
-        // Warm up (first rebuild, caches), then time.
-        w.run(50)?;
+        // Warm up until the loading front has crossed the specimen, then time. Ahead of the
+        // front the explicit scheme carries a precursor that decays by orders of magnitude per
+        // contact layer, so a band of discs ahead of it has subnormal velocities and forces,
+        // and x86 computes on subnormals in microcode, tens of times slower. The band takes a
+        // number of steps proportional to the specimen height to cross (about 300 at 5,000
+        // discs, 1,100 at 50,000), so timing from the start measures a transient that is a
+        // larger share of a short window the larger the specimen. It is timed on its own.
+        let tw = Instant::now();
+        let mut warmup_steps = 0u64;
+        let crossed = |w: &World| w.particles.vy.iter().all(|v| v.abs() >= f64::MIN_POSITIVE);
+        while warmup_steps < 50 || !crossed(&w) {
+            if warmup_steps >= MAX_WARMUP_STEPS {
+                anyhow::bail!(
+                    "bench: the loading front has not crossed the specimen in {MAX_WARMUP_STEPS} \
+                     steps (some disc still has a zero or subnormal velocity)"
+                );
+            }
+            w.run(50)?;
+            warmup_steps += 50;
+        }
+        let warmup_s = tw.elapsed().as_secs_f64();
         let (mut active_sum, r0) = (0usize, w.rebuilds);
         let t1 = Instant::now();
         for _ in 0..steps {
@@ -130,6 +157,8 @@ pub fn run(
             rebuilds: w.rebuilds - r0,
             dt_s: w.dt(),
             genesis_s,
+            warmup_steps,
+            warmup_ns_per_particle_step: warmup_s * 1e9 / (n as f64 * warmup_steps as f64),
             packing_cached: from_cache,
             seed,
         })
