@@ -128,20 +128,3 @@ impl NewContactRule {
         Law::Linear(Linear::new(materials, &self.linear, ri, rj, thickness))
     }
 }
-
-#[cfg(test)]
-mod size_probe {
-    #[test]
-    fn print_sizes() {
-        use super::*;
-        eprintln!(
-            "SIZES contact {} law {} pb {} fj {} sj {} lin {}",
-            std::mem::size_of::<Contact>(),
-            std::mem::size_of::<Law>(),
-            std::mem::size_of::<ParallelBond>(),
-            std::mem::size_of::<FlatJoint>(),
-            std::mem::size_of::<SmoothJoint>(),
-            std::mem::size_of::<Linear>()
-        );
-    }
-}
