@@ -625,17 +625,14 @@ pub fn discrepancy(
         .collect();
     out.push(format!(
         "Numerical convergence: these peaks come from {} loading at {} m/s platen closing speed \
-         with {}-{} discs per UCS specimen. The speed comes from a rate study on a stiff test \
-         rock (the mean UCS changes by less than 3% when it is halved; `sweep --param speed`, \
-         checked in `tests/lab`), but it is not quasi-static for the shipped calibration. The \
-         mean parallel UCS of four specimens falls by 8%, 6% and 5% per halving of the speed \
-         down to 0.003 m/s, the parallel point-load force by 9% and 5%; the perpendicular \
-         values move like a change of seed. Held at 83% of its peak, a laminated specimen \
-         keeps cracking and its laminae bow apart, where an unlaminated one comes to rest: \
-         the laminae fail by an instability that a test at finite speed outruns. The \
-         parallel UCS and point-load values here are therefore upper bounds: extrapolated in \
-         speed, the quasi-static parallel UCS is some 30% lower (README, rate study). \
-         Doubling the disc count changed the mean UCS by under 10% (resolution, below). The \
+         with {}-{} discs per UCS specimen. Rate study of the shipped calibration (four \
+         specimens, README): halving the speed changes the mean UCS by -1.2% and then -1.5% \
+         (parallel) and by -3.5% (perpendicular), the mean point-load force by -8.7% \
+         (parallel; single specimens moved both ways, by up to a third) and +2.7% \
+         (perpendicular). The UCS is close to quasi-static; the parallel point-load force is \
+         not shown to be. The platens have friction: with frictionless platens the split \
+         laminae slid apart undamped and the parallel UCS fell 8.5% per halving. Doubling the \
+         disc count changed the mean UCS by under 10% (resolution, below). The \
          simulated values carry that numerical uncertainty on top of their seed scatter.",
         if study.ucs.equilibrium_ratio.is_some() {
             "stepped (equilibrium)"
