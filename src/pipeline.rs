@@ -632,8 +632,10 @@ pub fn discrepancy(
          (perpendicular). The UCS is close to quasi-static; the parallel point-load force is \
          not shown to be. The platens have friction: with frictionless platens the split \
          laminae slid apart undamped and the parallel UCS fell 8.5% per halving. Doubling the \
-         disc count changed the mean UCS by under 10% (resolution, below). The \
-         simulated values carry that numerical uncertainty on top of their seed scatter.",
+         disc count changed the mean UCS by +1.4% (parallel) and -14% (perpendicular, over \
+         the 10% the project asks: the perpendicular strength is not converged in the disc \
+         size). The simulated values carry that numerical uncertainty on top of their seed \
+         scatter.",
         if study.ucs.equilibrium_ratio.is_some() {
             "stepped (equilibrium)"
         } else {
@@ -1005,9 +1007,9 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
         format!(
             "Resolution: a lamina ({spacing_mm:.1} mm, an effective weak-plane spacing; the thin \
              sections show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
-             {rmin_mm:.2} mm). At 4 or more the resolution study (README) found the mean UCS \
-             within 10% of its value at double the disc count; below that the parallel strength \
-             depends on the disc size."
+             {rmin_mm:.2} mm). At 4 or more the resolution study (README) found the mean \
+             parallel UCS within 2% of its value at double the disc count; below that the \
+             parallel strength depends on the disc size."
         )
     }]
 }
