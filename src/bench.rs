@@ -117,8 +117,8 @@ pub fn run(
         // front the explicit scheme carries a precursor that decays by orders of magnitude per
         // contact layer, so a band of discs ahead of it has subnormal velocities and forces,
         // and x86 computes on subnormals in microcode, tens of times slower. The band takes a
-        // number of steps proportional to the specimen height to cross (about 300 at 5,000
-        // discs, 1,100 at 50,000), so timing from the start measures a transient that is a
+        // number of steps proportional to the specimen height to cross (150 at 5,000 discs,
+        // 650-1,100 at 50,000), so timing from the start measures a transient that is a
         // larger share of a short window the larger the specimen. It is timed on its own.
         let tw = Instant::now();
         let mut warmup_steps = 0u64;
