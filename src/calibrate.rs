@@ -137,6 +137,27 @@ pub fn scale_strengths(raw: &mut RawConfig, s: f64) {
     }
 }
 
+/// Scales every stress-dimensioned parameter by `s` (the specimen-level adjustment of a
+/// point-load twin): the strengths as [`scale_strengths`], the matrix and wall moduli and the
+/// joint stiffnesses, and both loading speeds by `sqrt(s)`. Dimensional analysis: with every
+/// stiffness times `s` the timestep and the time to any displacement shrink by `sqrt(s)`
+/// (density fixed), so the same number of steps reaches the same displacement, every force
+/// is `s` times the unscaled one and the damping (a fraction of the net force) is unchanged.
+/// The twin is the unscaled one with its forces times `s`: peaks scale exactly, where a
+/// strength scale alone stops working once broken material carries load by contact stiffness
+/// and friction. Genesis (its own modulus) and the packing are untouched.
+pub fn scale_stresses(raw: &mut RawConfig, s: f64) {
+    scale_strengths(raw, s);
+    raw.matrix.emod_gpa *= s;
+    raw.lamination.kn_gpa_per_m *= s;
+    raw.lamination.ks_gpa_per_m *= s;
+    if let Some(a) = raw.alternate_matrix.as_mut() {
+        a.emod_gpa *= s;
+    }
+    raw.ucs_test.platen_speed_m_s *= s.sqrt();
+    raw.point_load_test.speed_m_s *= s.sqrt();
+}
+
 /// The `[calibration]` section of `pipeline.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -24,9 +24,9 @@ pub struct TwinJob {
     pub sample_id: String,
     pub orientation: Orientation,
     pub seed: u64,
-    /// Specimen-level fit: every strength of the study scaled by this factor.
+    /// Specimen-level fit: the factor of the specimen's adjustment ([`adjust`]).
     #[serde(default)]
-    pub strength_scale: Option<f64>,
+    pub scale: Option<f64>,
 }
 
 /// A finished twin.
@@ -70,7 +70,7 @@ pub struct Calibrated {
     pub rock: Vec<Twin>,
     /// The fit: per specimen, the nearer of a similarity-step and a secant-step trial.
     pub fit: Vec<Twin>,
-    /// Each fitted specimen rerun with the others' mean strength scale.
+    /// Each fitted specimen rerun with the others' mean scale.
     pub loo: Vec<Twin>,
 }
 
@@ -108,7 +108,7 @@ pub fn plan(study: &Study, lab: &LabData) -> Vec<TwinJob> {
             sample_id: u.sample_id.clone(),
             orientation: u.orientation,
             seed: twin_seed(study.seed, TestKind::Ucs, &u.sample_id),
-            strength_scale: None,
+            scale: None,
         });
     }
     for p in &lab.point_load {
@@ -117,7 +117,7 @@ pub fn plan(study: &Study, lab: &LabData) -> Vec<TwinJob> {
             sample_id: p.sample_id.clone(),
             orientation: p.orientation,
             seed: twin_seed(study.seed, TestKind::PointLoad, &p.sample_id),
-            strength_scale: None,
+            scale: None,
         });
     }
     jobs
@@ -137,19 +137,33 @@ fn twin_file(study: &Study, job: &TwinJob) -> PathBuf {
         TestKind::PointLoad => "pl",
     };
     let scale = job
-        .strength_scale
+        .scale
         .map(|s| format!("-s{:016x}", s.to_bits()))
         .unwrap_or_default();
     twin_dir(study).join(format!("{test}-{}-{}{scale}.json", job.sample_id, job.seed))
 }
 
-/// The study a job runs: the protocol's, with the job's strength scale applied.
+/// The specimen-level adjustment by the factor `s`. A UCS specimen's strengths are scaled
+/// (its modulus is compared with the lab's too, so the stiffnesses stay); a point-load
+/// specimen's stresses are (strengths and stiffnesses: the lab measured no stiffness of it),
+/// under which its peak scales exactly by `s` (`calibrate::scale_stresses`). A strength scale
+/// alone cannot fit every point-load specimen: at strengths scaled down several times the
+/// broken block still carries load by contact stiffness and friction, and the peak stops
+/// following the strengths (the README's specimen-fit section).
+pub fn adjust(raw: &mut crate::config::RawConfig, test: TestKind, s: f64) {
+    match test {
+        TestKind::Ucs => crate::calibrate::scale_strengths(raw, s),
+        TestKind::PointLoad => crate::calibrate::scale_stresses(raw, s),
+    }
+}
+
+/// The study a job runs: the protocol's, with the job's adjustment applied.
 fn job_study(study: &Study, job: &TwinJob) -> anyhow::Result<Study> {
-    match job.strength_scale {
+    match job.scale {
         None => Ok(study.clone()),
         Some(s) => {
             let mut raw = study.raw.clone();
-            crate::calibrate::scale_strengths(&mut raw, s);
+            adjust(&mut raw, job.test, s);
             Ok(Study::from_raw(
                 raw,
                 &study.config_path,
@@ -243,9 +257,10 @@ fn same_specimen(a: &Twin, b: &Twin) -> bool {
     a.job.sample_id == b.job.sample_id && a.job.test == b.job.test
 }
 
-/// Specimen-level fit (the paper's protocol): each specimen's strengths scaled by
-/// lab / simulated of its twin (times the scale that twin already had). Peaks scale with the
-/// strengths in the quasi-static limit (similarity), so each step lands near the lab value;
+/// Specimen-level fit (the paper's protocol): each specimen adjusted ([`adjust`]) by
+/// lab / simulated of its twin (times the scale that twin already had). UCS peaks scale with
+/// the strengths in the quasi-static limit and point-load peaks with the stresses exactly
+/// (similarity), so each step lands near the lab value;
 /// the pipeline takes this step, then a secant step (`fit_jobs_secant`), and the report shows
 /// how near they land.
 pub fn fit_jobs(lab: &LabData, twins: &[Twin]) -> Vec<TwinJob> {
@@ -254,15 +269,15 @@ pub fn fit_jobs(lab: &LabData, twins: &[Twin]) -> Vec<TwinJob> {
         .filter_map(|t| {
             let (l, s) = lab_and_sim(lab, t)?;
             (s > 0.0).then(|| TwinJob {
-                strength_scale: Some(t.job.strength_scale.unwrap_or(1.0) * l / s),
+                scale: Some(t.job.scale.unwrap_or(1.0) * l / s),
                 ..t.job.clone()
             })
         })
         .collect()
 }
 
-/// The fit's second step, a secant step in log space: from a specimen's two runs (strength
-/// scale, peak) it takes the measured exponent `a` of peak ~ scale^a and scales by
+/// The fit's second step, a secant step in log space: from a specimen's two runs (scale,
+/// peak) it takes the measured exponent `a` of peak ~ scale^a and scales by
 /// (lab / peak)^(1/a). When failure changes mode with the strength scale `a` is far from 1
 /// and the similarity step under- or overshoots. Against noise, an exponent below 0.25 (or a
 /// pair of runs too close to measure it) falls back to a similarity step, one above 4 is
@@ -272,20 +287,20 @@ pub fn fit_jobs_secant(lab: &LabData, before: &[Twin], after: &[Twin]) -> Vec<Tw
         .iter()
         .filter_map(|t| {
             let (l, s1) = lab_and_sim(lab, t)?;
-            let k1 = t.job.strength_scale.unwrap_or(1.0);
+            let k1 = t.job.scale.unwrap_or(1.0);
             let previous = before.iter().find(|b| same_specimen(b, t)).and_then(|b| {
                 let (_, s0) = lab_and_sim(lab, b)?;
-                Some((b.job.strength_scale.unwrap_or(1.0), s0))
+                Some((b.job.scale.unwrap_or(1.0), s0))
             });
             (s1 > 0.0).then(|| TwinJob {
-                strength_scale: Some(secant_scale(previous, (k1, s1), l)),
+                scale: Some(secant_scale(previous, (k1, s1), l)),
                 ..t.job.clone()
             })
         })
         .collect()
 }
 
-/// The strength scale of the secant step from the runs `(scale, peak)` `previous` and
+/// The scale of the secant step from the runs `(scale, peak)` `previous` and
 /// `current` towards the peak `lab` (see `fit_jobs_secant`).
 pub fn secant_scale(previous: Option<(f64, f64)>, (k1, s1): (f64, f64), lab: f64) -> f64 {
     let exponent = previous
@@ -320,14 +335,14 @@ pub fn closest_trials(lab: &LabData, a: &[Twin], b: &[Twin]) -> Vec<Twin> {
 }
 
 /// Leave-one-out jobs of the specimen-level fit: each specimen rerun with the geometric mean
-/// of the strength scales fitted to the other specimens of its test and orientation.
+/// of the scales fitted to the other specimens of its test and orientation.
 pub fn loo_jobs(fit: &[Twin]) -> Vec<TwinJob> {
     let key = |t: &Twin| (t.job.test == TestKind::Ucs, t.job.orientation);
-    let scales = loo_of(fit, key, |t| t.job.strength_scale.unwrap_or(1.0), geo_mean);
+    let scales = loo_of(fit, key, |t| t.job.scale.unwrap_or(1.0), geo_mean);
     fit.iter()
         .zip(scales)
         .map(|(t, s)| TwinJob {
-            strength_scale: Some(s),
+            scale: Some(s),
             ..t.job.clone()
         })
         .collect()
@@ -824,7 +839,7 @@ fn rock_loo(r: &Rows) -> anyhow::Result<crate::report::model::Loo> {
 }
 
 /// Leave-one-out of the specimen-level fit: each specimen's twin rerun with the geometric
-/// mean of the strength scales fitted to the other specimens of its test and orientation.
+/// mean of the scales fitted to the other specimens of its test and orientation.
 fn fit_loo(r: &Rows, loo: &[Twin], lab: &LabData) -> anyhow::Result<crate::report::model::Loo> {
     let find = |id: &str, ucs: bool| {
         loo.iter()
@@ -844,7 +859,7 @@ fn fit_loo(r: &Rows, loo: &[Twin], lab: &LabData) -> anyhow::Result<crate::repor
         ucs_sim_mpa,
         pl_sim_kn,
         "Each specimen's twin rerun with the geometric mean of \
-        the strength scales fitted to the other specimens of its test and orientation: a \
+        the scales (strength scales for UCS, stress scales for point load) fitted to the other specimens of its test and orientation: a \
         prediction of the specimen from the others' calibration."
             .to_string(),
     )
@@ -915,11 +930,15 @@ pub fn protocol_runs<'a>(study: &'a Study, run: &'a StudyRun) -> Vec<ProtocolRun
         key: "specimen",
         title: "Specimen-level fit (the paper's protocol)".into(),
         kind: ProtocolKind::Fit,
-        description: "Each specimen's strengths scaled by lab / simulated of its rock-level \
-            twin and rerun, then rescaled by a secant step in log space (the exponent of peak \
-            against strength scale measured from its two runs) and rerun; the nearer of the \
-            two trials is kept. Fitted to the very values it is \
-            compared with, so its R2 is not a prediction; the leave-one-out R2 is."
+        description: "Each specimen adjusted by lab / simulated of its rock-level twin and \
+            rerun, then rescaled by a secant step in log space (the exponent of peak against \
+            scale measured from its two runs) and rerun; the nearer of the two trials is kept. \
+            A UCS specimen's strengths are scaled (its modulus stays); a point-load specimen's \
+            stresses are (strengths, moduli and stiffnesses, with the loader speed by the \
+            square root: its peak scales exactly), since a strength scale alone cannot bring \
+            every point-load twin to its lab force (the broken block carries load by contact \
+            stiffness and friction). Fitted to the very values it is compared with, so its R2 \
+            is not a prediction; the leave-one-out R2 is."
             .into(),
         study: &c.study,
         twins: &c.fit,

@@ -293,3 +293,37 @@ fn halving_the_default_platen_speed_changes_the_ucs_by_less_than_3_percent() {
         );
     }
 }
+
+/// Similarity, the law the specimen-level point-load fit rests on: every stress-dimensioned
+/// parameter (strengths, moduli, joint stiffnesses) times `s` and the loader speed times
+/// `sqrt(s)` gives the same test in the same number of steps with every force times `s`
+/// (dimensional analysis; the packing, made with its own genesis modulus, is the same). The
+/// residue is the genesis stress locked in at bonding, which is not scaled.
+#[test]
+fn scaling_every_stress_scales_the_point_load_peak_by_the_same_factor() {
+    let s = stiff_study("similarity");
+    let scale = 0.2;
+    let mut raw = s.raw.clone();
+    shale_dem::calibrate::scale_stresses(&mut raw, scale);
+    let mut scaled = Study::from_raw(raw, &s.config_path, s.config_sha256.clone()).unwrap();
+    scaled.cache_dir = s.cache_dir.clone();
+    for angle in [0.0, 90.0] {
+        let (w, _) = build(&s, [0.025, 0.025], angle, true, 7, true).unwrap();
+        let (w2, _) = build(&scaled, [0.025, 0.025], angle, true, 7, true).unwrap();
+        assert_eq!(w.particles.x, w2.particles.x, "same packing");
+        let (a, _) = run_point_load(w, &s.point_load, |_| {}).unwrap();
+        let (b, _) = run_point_load(w2, &scaled.point_load, |_| {}).unwrap();
+        assert_eq!(
+            a.steps, b.steps,
+            "angle {angle}: the same test in the same steps"
+        );
+        // Measured: 0.13% at 0 degrees, 0.001% at 90 (the unscaled locked-in stress).
+        let ratio = b.peak_force / a.peak_force;
+        assert!(
+            (ratio / scale - 1.0).abs() < 0.005,
+            "angle {angle}: peak {:.4} N, scaled by {scale}: {:.4} N (ratio {ratio:.4})",
+            a.peak_force,
+            b.peak_force
+        );
+    }
+}
