@@ -327,3 +327,74 @@ fn scaling_every_stress_scales_the_point_load_peak_by_the_same_factor() {
         );
     }
 }
+
+/// The shipped study with the rock-level calibration's kind of rock: laminae 25 times weaker in
+/// tension than the matrix (`calibrated.toml`, rounded).
+fn weak_joint_study(name: &str) -> Study {
+    let s = study(name);
+    let mut raw = s.raw.clone();
+    raw.matrix.kratio = 2.5;
+    raw.matrix.emod_gpa = 14.0;
+    raw.matrix.tensile_mpa = 2.8;
+    raw.matrix.cohesion_mpa = 13.9;
+    raw.lamination.kn_gpa_per_m = 1026.0;
+    raw.lamination.ks_gpa_per_m = 352.0;
+    raw.lamination.tensile_mpa = 0.112;
+    raw.lamination.cohesion_mpa = 3.6;
+    let mut out = Study::from_raw(raw, &s.config_path, s.config_sha256.clone()).unwrap();
+    out.cache_dir = s.cache_dir.clone();
+    out
+}
+
+/// Loads a half-size laminated (parallel) specimen of the weak-joint rock to 80% of its strain
+/// at peak, stops the platens and holds them for 20,000 steps. Returns, over the second half
+/// of the hold: the bond breaks, the specimen's widening (m), and the kinetic energy at its end
+/// as a fraction of the specimen's moving bodily at the platen speed.
+fn hold(platen_friction: f64) -> (usize, f64, f64) {
+    let s = weak_joint_study(&format!("hold-{platen_friction}"));
+    let mut params = s.ucs;
+    params.platen_friction = platen_friction;
+    let (w, _) = build(&s, [0.027, 0.0625], 0.0, true, 3, true).unwrap();
+    let (peak, _) = run_ucs(w.clone(), &params, |_| {}).unwrap();
+    params.max_strain = 0.8 * peak.strain_at_peak;
+    let (_, mut w) = run_ucs(w, &params, |_| {}).unwrap();
+    for v in w.walls.iter_mut() {
+        v.velocity = [0.0; 2];
+    }
+    w.run(10_000).unwrap();
+    let (b0, (x0, x1)) = (w.breaks.len(), shale_dem::lab::horizontal_extent(&w));
+    w.run(10_000).unwrap();
+    let (y0, y1) = shale_dem::lab::horizontal_extent(&w);
+    let mass: f64 = w.particles.mass.iter().sum();
+    let bodily = 0.5 * mass * params.platen_speed * params.platen_speed;
+    (
+        w.breaks.len() - b0,
+        (y1 - y0) - (x1 - x0),
+        w.particles.kinetic_energy() / bodily,
+    )
+}
+
+/// Why the platens have friction: held at 80% of its peak strain, a laminated specimen whose
+/// laminae split (weak joints) comes to rest between steel platens (friction 0.3), but between
+/// frictionless ones its split laminae keep sliding apart, undamped (local damping acts on the
+/// net force, and a coasting lamina has none), so the strength depends on how long the loading
+/// took (the README's rate study). Measured: with friction no breaks, a widening of -0.24 um and
+/// kinetic energy 5e-11 of the bodily one; frictionless a widening of 0.29 mm and 0.3.
+#[test]
+fn held_below_its_peak_a_laminated_specimen_comes_to_rest_between_rough_platens_only() {
+    let (breaks, widening, ke) = hold(0.3);
+    assert_eq!(breaks, 0, "rough platens: bonds still breaking");
+    assert!(
+        widening.abs() < 1e-6,
+        "rough platens: widening {widening:.3e} m"
+    );
+    assert!(
+        ke < 1e-6,
+        "rough platens: kinetic energy {ke:.2e} of the bodily one"
+    );
+    let (_, widening, ke) = hold(0.0);
+    assert!(
+        widening > 5e-5 && ke > 1e-3,
+        "frictionless platens: widening {widening:.3e} m, kinetic energy {ke:.2e}: at rest?"
+    );
+}
