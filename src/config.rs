@@ -157,6 +157,10 @@ pub struct RawUcs {
     pub max_relax_steps: u64,
 }
 
+fn default_post_peak_closure() -> f64 {
+    0.2
+}
+
 fn default_margin() -> f64 {
     0.25
 }
@@ -176,6 +180,10 @@ pub struct RawPointLoad {
     pub stop_drop: f64,
     #[serde(default = "default_margin")]
     pub post_peak_margin: f64,
+    /// ... and at least this much closure (mm) past the peak's (seated loaders start in
+    /// contact, so a relative margin alone is a few microns after a first-contact peak).
+    #[serde(default = "default_post_peak_closure")]
+    pub post_peak_closure_mm: f64,
     pub max_closure_mm: f64,
     #[serde(default)]
     pub loader_friction: f64,
@@ -400,6 +408,7 @@ impl Study {
                 record_every: pl.record_every,
                 stop_drop: pl.stop_drop,
                 post_peak_margin: pl.post_peak_margin,
+                post_peak_closure: pl.post_peak_closure_mm * 1e-3,
                 max_closure: pl.max_closure_mm * 1e-3,
                 loader_emod: emod,
                 loader_friction: pl.loader_friction,

@@ -20,11 +20,11 @@ fn small_truth() -> (RawConfig, PathBuf) {
         .join(format!("shale-dem-test-calibration-{}", std::process::id()))
         .display()
         .to_string();
-    // Frictionless point-load tips, as when this test was first shown to pass: with the
-    // shipped friction (0.3) the point-load peaks of these small blocks barely depend on the
-    // matrix cohesion, and Levenberg-Marquardt stalls about 20% off it (an open issue: the
-    // method needs a better-identified knob set or more seeds there).
-    raw.point_load_test.loader_friction = 0.0;
+    // The shipped loader friction (0.3). Before the point load measured the failure force
+    // (the peak up to the through-going fracture) on seated loaders, these small blocks'
+    // peaks barely depended on the matrix cohesion with friction, and the test ran with
+    // frictionless tips; with frictionless tips and seated loaders it now stalls 17% off the
+    // matrix modulus instead.
     // Laminae 2.5 mm apart, as when this test was first shown to pass: the shipped effective
     // spacing (7.5 mm) leaves two or three planes in a 20 mm block, too few for the joint
     // knobs to be identified on one seed.

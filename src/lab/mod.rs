@@ -18,10 +18,12 @@ pub(crate) struct Drive {
     pub record_every: u64,
     pub equilibrium_ratio: Option<f64>,
     pub max_relax_steps: u64,
-    /// Stop once past the peak and below this fraction of it...
-    pub stop_drop: f64,
-    /// ...at a strain (closure) at least `1 + post_peak_margin` times that at the peak.
+    /// Stop once past the peak and below this fraction of it (if `Some`)...
+    pub stop_drop: Option<f64>,
+    /// ...at a strain (closure) at least `1 + post_peak_margin` times that at the peak...
     pub post_peak_margin: f64,
+    /// ...and at least this much past it.
+    pub post_peak_min: f64,
     /// Stop when the recorded abscissa reaches this.
     pub max_x: f64,
     /// The names of the two ways to stop, for the result.
@@ -39,11 +41,19 @@ pub(crate) struct Driven {
     pub cracks_at_peak: CrackCounts,
     pub steps: u64,
     pub stopped_by: &'static str,
+    /// The abscissa at which `split` first held (the specimen failed through), if it did.
+    pub split_x: Option<f64>,
 }
 
 /// Drives wall `bottom` up and wall `top` down until the response has dropped past its peak
 /// (only a damaged specimen counts as past its peak: early contact noise is not a peak) or
 /// `max_x` is reached.
+///
+/// `split(world)` says whether the specimen has failed through (checked at recorded points
+/// with new breaks). From the first point where it holds, the peak is frozen (the failure
+/// load is the highest load up to the failure: what the specimen carries after it is held
+/// by the fragments' inertia, not by their strength) and the test stops once the abscissa is
+/// `1 + post_peak_margin` times that of the failure.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn drive(
     w: &mut crate::dem::World,
@@ -53,6 +63,7 @@ pub(crate) fn drive(
     x_of: impl Fn(f64) -> f64,
     y_of: impl Fn(f64) -> f64,
     gauge: impl Fn(&crate::dem::World) -> f64,
+    mut split: impl FnMut(&crate::dem::World) -> bool,
     mut progress: impl FnMut(f64),
 ) -> Result<Driven, crate::dem::SimError> {
     let breaks0 = w.breaks.len();
@@ -65,8 +76,10 @@ pub(crate) fn drive(
         cracks_at_peak: CrackCounts::default(),
         steps: 0,
         stopped_by: "",
+        split_x: None,
     };
     let mut moving = 0u64;
+    let mut checked_breaks = breaks0;
     loop {
         let ramp = ((moving + 1) as f64 / d.ramp_steps.max(1) as f64).min(1.0);
         let v = 0.5 * d.speed * ramp;
@@ -88,18 +101,32 @@ pub(crate) fn drive(
         let y = y_of(0.5 * (w.walls[bottom].force[1].abs() + w.walls[top].force[1].abs()));
         out.curve.push([x, y]);
         out.gauge.push(gauge(w));
-        if y > out.peak {
+        if out.split_x.is_none() && y > out.peak {
             out.peak = y;
             out.peak_x = x;
             out.peak_idx = out.curve.len() - 1;
             out.cracks_at_peak = CrackCounts::from_breaks(&w.breaks[breaks0..]);
+        }
+        if out.split_x.is_none() && w.breaks.len() > checked_breaks {
+            checked_breaks = w.breaks.len();
+            if split(w) {
+                out.split_x = Some(x);
+            }
+        }
+        if let Some(xs) = out.split_x {
+            if x > xs * (1.0 + d.post_peak_margin) {
+                out.stopped_by = "failed through";
+                return Ok(out);
+            }
         }
         progress((x / d.max_x).min(1.0));
         // A local failure (an end zone crushing, one lamina splitting) can drop the load below
         // `stop_drop` for a moment before the specimen as a whole carries more: the drop must
         // last until the strain is `1 + post_peak_margin` times the strain at the peak.
         let damaged = w.breaks.len() > breaks0;
-        if damaged && x > out.peak_x * (1.0 + d.post_peak_margin) && y < d.stop_drop * out.peak {
+        let dropped = d.stop_drop.is_some_and(|drop| y < drop * out.peak);
+        let past = x > out.peak_x * (1.0 + d.post_peak_margin) && x > out.peak_x + d.post_peak_min;
+        if damaged && past && dropped {
             out.stopped_by = "post-peak drop";
             return Ok(out);
         }

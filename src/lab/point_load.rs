@@ -8,6 +8,13 @@
 //! A test is valid only if the fracture passes through both loading points: after the test the
 //! bonded network must have split into at least two large fragments that both meet near each
 //! loading point.
+//!
+//! P is the failure load (ISRM): the highest loader force up to the moment the fracture first
+//! runs through both loading points (checked whenever bonds break). Once split, the fragments
+//! have no lateral support in a 2D test without gravity; the load they still carry is held by
+//! their inertia, so it rises with the loading speed and is no strength. (A block with a
+//! lamina through its loading axis splits at a small force and, loaded on, "peaked" 12.9% and
+//! 8.1% lower per halving of the speed from 0.02 m/s, 12 seeds; unlaminated blocks +0.2%.)
 
 use super::cracks::{principal_direction, CrackCounts};
 use super::{horizontal_extent, vertical_extent, Drive};
@@ -27,8 +34,10 @@ pub struct PointLoadParams {
     pub record_every: u64,
     /// Stop once past the peak and below this fraction of it.
     pub stop_drop: f64,
-    /// ... once the strain (closure) is at least (1 + this) times that at the peak.
+    /// ... once the strain (closure) is at least (1 + this) times that at the peak...
     pub post_peak_margin: f64,
+    /// ... and at least this much (m) past it.
+    pub post_peak_closure: f64,
     /// Stop at this closure (m) regardless.
     pub max_closure: f64,
     pub loader_emod: f64,
@@ -63,6 +72,10 @@ pub struct PointLoadResult {
     pub steps: u64,
     pub dt: f64,
     pub stopped_by: String,
+    /// Loader closure (m) at which the fracture first ran through both loading points; the
+    /// failure force is the peak up to it. `None`: it never did (the peak of the whole test).
+    #[serde(default)]
+    pub failure_closure: Option<f64>,
 }
 
 /// ISRM size correction: `(De/50 mm)^0.45 * Is`. `de2` in m^2.
@@ -100,6 +113,22 @@ pub fn run_point_load(
     };
     let bottom = w.add_wall(tip(y0 - p.tip_radius, -1.0));
     let top = w.add_wall(tip(y1 + p.tip_radius, 1.0));
+    // Seat both loaders on the specimen: a tip at the specimen's extreme height meets the
+    // rough face a fraction of a disc lower, and closing that gap at the loading speed was
+    // most of a test's steps (0.55 of 0.72 mm of closure at 0.02 m/s).
+    let seat_gap = 1e-6 * w.particles.min_radius();
+    seat(&mut w, bottom, seat_gap);
+    seat(&mut w, top, seat_gap);
+    let cap = |w: &World, k: usize| match w.walls[k].shape {
+        WallShape::Tip {
+            centre,
+            axis,
+            radius,
+            ..
+        } => [centre[0] - radius * axis[0], centre[1] - radius * axis[1]],
+        WallShape::Plane { point, .. } => point,
+    };
+    let (cap0, cap1) = (cap(&w, bottom), cap(&w, top));
     let breaks0 = w.breaks.len();
     let drive = Drive {
         speed: p.speed,
@@ -107,22 +136,33 @@ pub fn run_point_load(
         record_every: p.record_every,
         equilibrium_ratio: p.equilibrium_ratio,
         max_relax_steps: p.max_relax_steps,
-        stop_drop: p.stop_drop,
+        stop_drop: Some(p.stop_drop),
         post_peak_margin: p.post_peak_margin,
+        post_peak_min: p.post_peak_closure,
         max_x: p.max_closure,
         max_reason: "max closure",
     };
-    let driven = super::drive(&mut w, bottom, top, &drive, |c| c, |f| f, |_| 0.0, progress)?;
+    let tip_radius = p.tip_radius;
+    let through = |w: &World| fracture_through(w, [cap(w, bottom), cap(w, top)], tip_radius).1;
+    let driven = super::drive(
+        &mut w,
+        bottom,
+        top,
+        &drive,
+        |c| c,
+        |f| f,
+        |_| 0.0,
+        through,
+        progress,
+    )?;
     let (curve, peak, steps, stopped_by) =
         (driven.curve, driven.peak, driven.steps, driven.stopped_by);
-    let d = y1 - y0;
+    // D: the distance between the loading points (the seated tips), as ISRM measures it.
+    let d = cap1[1] - cap0[1];
     let width = w.thickness.min(x1 - x0);
     let de2 = 4.0 * width * d / std::f64::consts::PI;
     let is = peak / de2;
-    let tips = [
-        [xc, y0 + w.walls[bottom].displacement[1]],
-        [xc, y1 + w.walls[top].displacement[1]],
-    ];
+    let tips = [cap(&w, bottom), cap(&w, top)];
     let (large, valid) = fracture_through(&w, tips, p.tip_radius);
     let dir = principal_direction(&w.breaks[breaks0..]);
     let result = PointLoadResult {
@@ -141,8 +181,33 @@ pub fn run_point_load(
         steps,
         dt: w.dt(),
         stopped_by: stopped_by.to_string(),
+        failure_closure: driven.split_x,
     };
     Ok((result, w))
+}
+
+/// Moves a tip loader along its axis, towards the specimen, until its nearest disc is within
+/// `gap` of it (set-up, not loading displacement). Each move is the smallest disc-to-tip
+/// surface distance, which no disc can be overtaken by (a translation by s changes every
+/// distance by at most s), so the tip never enters a disc; a few moves converge.
+pub fn seat(w: &mut World, wall: usize, gap: f64) {
+    let axis = match w.walls[wall].shape {
+        WallShape::Tip { axis, .. } => axis,
+        WallShape::Plane { normal, .. } => [-normal[0], -normal[1]],
+    };
+    for _ in 0..200 {
+        let p = &w.particles;
+        let wl = &w.walls[wall];
+        let nearest = (0..p.len())
+            .map(|q| wl.distance([p.x[q], p.y[q]]).0 - p.radius[q])
+            .fold(f64::INFINITY, f64::min);
+        if !(nearest > gap) {
+            break;
+        }
+        let s = nearest - 0.5 * gap;
+        w.walls[wall].place([-axis[0] * s, -axis[1] * s]);
+    }
+    w.invalidate();
 }
 
 /// Splits the bonded network into fragments (union-find over intact bonds) and checks that at

@@ -114,8 +114,9 @@ pub fn run_ucs(
         record_every: p.record_every,
         equilibrium_ratio: p.equilibrium_ratio,
         max_relax_steps: p.max_relax_steps,
-        stop_drop: p.stop_drop,
+        stop_drop: Some(p.stop_drop),
         post_peak_margin: p.post_peak_margin,
+        post_peak_min: 0.0,
         max_x: p.max_strain,
         max_reason: "max strain",
     };
@@ -127,6 +128,7 @@ pub fn run_ucs(
         |closure| closure / height,
         |force| force / area,
         |w| gauge.length(w),
+        |_| false,
         progress,
     )?;
     let (curve, peak, peak_strain, peak_idx) = (d.curve, d.peak, d.peak_x, d.peak_idx);

@@ -120,8 +120,32 @@ fn ucs_and_point_load_give_finite_peaks_with_a_post_peak_drop() {
     let (w, _) = build(&s, [0.025, 0.025], 90.0, true, 5, true).unwrap();
     let (p, _) = run_point_load(w, &s.point_load, |_| {}).unwrap();
     assert!(p.peak_force.is_finite() && p.peak_force > 0.0);
-    assert_eq!(p.stopped_by, "post-peak drop");
+    assert!(
+        p.stopped_by == "post-peak drop" || p.stopped_by == "failed through",
+        "{}",
+        p.stopped_by
+    );
     assert!(p.is50 > 0.0 && p.cracks.total() > 0);
+    // The failure force is the highest force up to the through-going fracture, and the test
+    // went on past it (to show the fracture), where the force may rise again (inertia).
+    let through = p
+        .failure_closure
+        .expect("the block fails through both loading points");
+    assert!(p.valid);
+    let before = p
+        .curve
+        .iter()
+        .filter(|c| c[0] <= through)
+        .map(|c| c[1])
+        .fold(0.0, f64::max);
+    assert_eq!(p.peak_force, before);
+    assert!(p.curve.last().unwrap()[0] > through);
+    // Seated loaders: the force rises from the first recorded point (no approach travel).
+    assert!(
+        p.curve[1][1] > 0.0,
+        "loaders not seated: {:?}",
+        &p.curve[..3]
+    );
 }
 
 /// Point-load peak force of a square block loaded along y, or along x (the packing turned by a
@@ -313,11 +337,9 @@ fn scaling_every_stress_scales_the_point_load_peak_by_the_same_factor() {
         assert_eq!(w.particles.x, w2.particles.x, "same packing");
         let (a, _) = run_point_load(w, &s.point_load, |_| {}).unwrap();
         let (b, _) = run_point_load(w2, &scaled.point_load, |_| {}).unwrap();
-        assert_eq!(
-            a.steps, b.steps,
-            "angle {angle}: the same test in the same steps"
-        );
-        // Measured: 0.13% at 0 degrees, 0.001% at 90 (the unscaled locked-in stress).
+        // Measured: 0.035% at 0 degrees, 0.001% at 90 (the unscaled locked-in stress). Past
+        // the peak the round-off of the scaled run grows (the fracture is chaotic), so where
+        // the block splits and the test stops may differ; the failure force does not.
         let ratio = b.peak_force / a.peak_force;
         assert!(
             (ratio / scale - 1.0).abs() < 0.005,
@@ -378,23 +400,21 @@ fn hold(platen_friction: f64) -> (usize, f64, f64) {
 /// laminae split (weak joints) comes to rest between steel platens (friction 0.3), but between
 /// frictionless ones its split laminae keep sliding apart, undamped (local damping acts on the
 /// net force, and a coasting lamina has none), so the strength depends on how long the loading
-/// took (the README's rate study). Measured: with friction no breaks, a widening of -0.24 um and
-/// kinetic energy 5e-11 of the bodily one; frictionless a widening of 0.29 mm and 0.3.
+/// took (the README's rate study). Measured at the shipped 0.0125 m/s: with friction no breaks,
+/// a widening of 4e-11 m and a kinetic energy 7e-5 of the bodily one; frictionless a widening
+/// of 0.13 mm and 0.13.
 #[test]
 fn held_below_its_peak_a_laminated_specimen_comes_to_rest_between_rough_platens_only() {
     let (breaks, widening, ke) = hold(0.3);
     assert_eq!(breaks, 0, "rough platens: bonds still breaking");
     assert!(
-        widening.abs() < 1e-6,
-        "rough platens: widening {widening:.3e} m"
+        widening.abs() < 1e-6 && ke < 1e-3,
+        "rough platens: widening {widening:.3e} m, kinetic energy {ke:.2e} of the bodily one"
     );
-    assert!(
-        ke < 1e-6,
-        "rough platens: kinetic energy {ke:.2e} of the bodily one"
-    );
+
     let (_, widening, ke) = hold(0.0);
     assert!(
-        widening > 5e-5 && ke > 1e-3,
+        widening > 5e-5 && ke > 1e-2,
         "frictionless platens: widening {widening:.3e} m, kinetic energy {ke:.2e}: at rest?"
     );
 }
