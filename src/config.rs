@@ -216,12 +216,20 @@ impl Default for RawEngine {
 #[serde(deny_unknown_fields)]
 pub struct RawReport {
     pub out_dir: String,
+    /// Numerical-convergence studies (`sweep --out`, JSON lines) the report states.
+    #[serde(default = "default_studies_dir")]
+    pub studies_dir: String,
+}
+
+fn default_studies_dir() -> String {
+    "studies".into()
 }
 
 impl Default for RawReport {
     fn default() -> Self {
         RawReport {
             out_dir: "reports".into(),
+            studies_dir: default_studies_dir(),
         }
     }
 }
@@ -236,6 +244,7 @@ pub struct Study {
     pub lab_dir: PathBuf,
     pub cache_dir: PathBuf,
     pub out_dir: PathBuf,
+    pub studies_dir: PathBuf,
     pub thickness: f64,
     pub rmin: f64,
     pub radius_ratio: f64,
@@ -375,6 +384,7 @@ impl Study {
             lab_dir: base.join(&raw.lab.data_dir),
             cache_dir: base.join(&s.cache_dir),
             out_dir: base.join(&raw.report.out_dir),
+            studies_dir: base.join(&raw.report.studies_dir),
             thickness: s.thickness_mm * 1e-3,
             rmin: s.rmin_mm * 1e-3,
             radius_ratio: s.radius_ratio,

@@ -15,3 +15,4 @@ pub mod pipeline;
 pub mod report;
 pub mod simulate;
 pub mod specimen;
+pub mod studies;

@@ -69,6 +69,14 @@ enum Command {
         config: PathBuf,
         #[arg(long)]
         no_lamination: bool,
+        /// Also append each line to this file as soon as its value is done (the report reads
+        /// the shipped `studies/*.jsonl`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run the rock-level calibrated parameters (the config's `calibration.file`) instead
+        /// of the config's `[matrix]`/`[lamination]`, as the pipeline does.
+        #[arg(long)]
+        calibrated: bool,
     },
     /// Audit the lab data alone: recompute every derived number and list the disagreements.
     Audit {
@@ -278,8 +286,19 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seeds,
             config,
             no_lamination,
+            out,
+            calibrated,
         } => {
-            let base = Study::load(&config)?;
+            use rayon::prelude::*;
+            use std::io::Write;
+            let mut base = Study::load(&config)?;
+            if calibrated {
+                let settings = base.raw.calibration.clone().unwrap_or_default();
+                let (file, sha) = shale_dem::calibrate::CalibratedFile::read(
+                    &settings.file_path(&base.config_path),
+                )?;
+                base = file.apply(&base, &sha)?;
+            }
             let kind = match test.as_str() {
                 "ucs" => TestKind::Ucs,
                 "pl" | "point_load" => TestKind::PointLoad,
@@ -297,31 +316,48 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     "rmin" => study.rmin = v * 1e-3,
                     other => anyhow::bail!("unknown sweep parameter '{other}': speed or rmin"),
                 }
-                let mut peaks = Vec::new();
-                let mut particles = Vec::new();
-                let mut wall = 0.0;
-                for &seed in &seeds {
-                    let (o, _) = simulate(&study, kind, angle, !no_lamination, seed, |_| {})?;
-                    particles.push(o.specimen.particles);
-                    wall += o.wall_s;
-                    peaks.push(match (&o.ucs, &o.point_load) {
-                        (Some(u), _) => u.ucs / 1e6,
-                        (_, Some(p)) => p.peak_force / 1e3,
-                        _ => f64::NAN,
-                    });
-                }
-                let mean = peaks.iter().sum::<f64>() / peaks.len() as f64;
-                let change = previous.map(|p| (mean - p) / p);
-                println!(
-                    "{}",
-                    serde_json::json!({
-                        "test": test, "param": param, "value": v, "orientation": orientation,
-                        "seeds": seeds, "peaks": peaks, "mean_peak": mean,
-                        "unit": if kind == TestKind::Ucs { "MPa" } else { "kN" },
-                        "relative_change_from_previous": change,
-                        "particles": particles, "wall_s": wall,
+                // One serial engine per seed, the seeds in parallel: the same numbers at any
+                // thread count.
+                let runs: Vec<(f64, usize, f64)> = seeds
+                    .par_iter()
+                    .map(|&seed| {
+                        let (o, _) = simulate(&study, kind, angle, !no_lamination, seed, |_| {})?;
+                        let peak = match (&o.ucs, &o.point_load) {
+                            (Some(u), _) => u.ucs / 1e6,
+                            (_, Some(p)) => p.peak_force / 1e3,
+                            _ => f64::NAN,
+                        };
+                        Ok((peak, o.specimen.particles, o.wall_s))
                     })
-                );
+                    .collect::<anyhow::Result<_>>()?;
+                let peaks: Vec<f64> = runs.iter().map(|r| r.0).collect();
+                let mean = peaks.iter().sum::<f64>() / peaks.len() as f64;
+                let line = shale_dem::studies::SweepLine {
+                    test: if kind == TestKind::Ucs { "ucs" } else { "pl" }.into(),
+                    param: param.clone(),
+                    value: v,
+                    orientation: orientation.clone(),
+                    laminated: !no_lamination,
+                    seeds: seeds.clone(),
+                    peaks,
+                    mean_peak: mean,
+                    unit: if kind == TestKind::Ucs { "MPa" } else { "kN" }.into(),
+                    relative_change_from_previous: previous.map(|p| (mean - p) / p),
+                    particles: runs.iter().map(|r| r.1).collect(),
+                    wall_s: runs.iter().map(|r| r.2).sum(),
+                    config_sha256: base.config_sha256.clone(),
+                    git_commit: shale_dem::simulate::GIT_COMMIT.to_string(),
+                };
+                let text = serde_json::to_string(&line)?;
+                println!("{text}");
+                if let Some(path) = &out {
+                    let mut f = std::fs::OpenOptions::new()
+                        .create(true)
+                        .append(true)
+                        .open(path)
+                        .with_context(|| format!("opening {}", path.display()))?;
+                    writeln!(f, "{text}").with_context(|| format!("writing {}", path.display()))?;
+                }
                 previous = Some(mean);
             }
             Ok(ExitCode::SUCCESS)

@@ -536,6 +536,7 @@ pub fn discrepancy(
     input: &crate::report::model::ReportInput,
     twins: &[Twin],
     what: &str,
+    studies: &[String],
 ) -> Vec<String> {
     use crate::specimen::MatrixModel;
     let mut out = Vec::new();
@@ -639,27 +640,24 @@ pub fn discrepancy(
         .map(|t| t.outcome.specimen.particles)
         .collect();
     out.push(format!(
-        "Numerical convergence: these peaks come from {} loading at {} m/s platen closing speed \
-         with {}-{} discs per UCS specimen. Rate study of the shipped calibration (four \
-         specimens, README): halving the speed changes the mean UCS by -1.2% and then -1.5% \
-         (parallel) and by -3.5% (perpendicular), the mean point-load force by -8.7% \
-         (parallel; single specimens moved both ways, by up to a third) and +2.7% \
-         (perpendicular). The UCS is close to quasi-static; the parallel point-load force is \
-         not shown to be. The platens have friction: with frictionless platens the split \
-         laminae slid apart undamped and the parallel UCS fell 8.5% per halving. Doubling the \
-         disc count changed the mean UCS by +1.4% (parallel) and -14% (perpendicular, over \
-         the 10% the project asks: the perpendicular strength is not converged in the disc \
-         size). The simulated values carry that numerical uncertainty on top of their seed \
-         scatter.",
+        "Numerical convergence: these peaks come from {} loading at {} m/s platen and {} m/s \
+         loader closing speed with {}-{} discs per UCS specimen. The platens have friction \
+         (0.3): with frictionless platens split laminae slid apart undamped and the parallel \
+         UCS fell 8.5% per halving of the speed (README). The convergence studies shipped in \
+         {} follow; the simulated values carry their numerical uncertainty on top of the \
+         seed scatter.",
         if study.ucs.equilibrium_ratio.is_some() {
             "stepped (equilibrium)"
         } else {
             "continuous"
         },
         study.ucs.platen_speed,
+        study.point_load.speed,
         ucs_discs.iter().min().copied().unwrap_or(0),
         ucs_discs.iter().max().copied().unwrap_or(0),
+        study.studies_dir.display(),
     ));
+    out.extend(studies.iter().map(|s| format!("Convergence study: {s}")));
     let invalid = twins
         .iter()
         .filter(|t| t.outcome.point_load.as_ref().is_some_and(|p| !p.valid))
@@ -1027,8 +1025,9 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
             "Resolution: a lamina ({spacing_mm:.1} mm, an effective weak-plane spacing; the thin \
              sections show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
              {rmin_mm:.2} mm). At 4 or more the resolution study (README) found the mean \
-             parallel UCS within 2% of its value at double the disc count; below that the \
-             parallel strength depends on the disc size."
+             parallel UCS within 3% of its value at double the disc count (the perpendicular \
+             one: the convergence studies above); below that the parallel strength depends \
+             on the disc size."
         )
     }]
 }
@@ -1104,6 +1103,8 @@ pub fn report_input(
         .map(|c| calibration_limits(&c.file.record))
         .unwrap_or_default();
     extra.extend(lamina_resolution(study));
+    let studies =
+        crate::studies::statements(primary.study, &crate::studies::load(&study.studies_dir)?);
     input.discrepancy = discrepancy(
         primary.study,
         &input,
@@ -1113,6 +1114,7 @@ pub fn report_input(
         } else {
             "the paper's Tables 5-6, run as published"
         },
+        &studies,
     );
     input.discrepancy.extend(extra);
     Ok(input)
