@@ -27,6 +27,17 @@ fn main() {
         commit,
         if dirty { "-dirty" } else { "" }
     );
-    println!("cargo:rerun-if-changed=.git/HEAD");
-    println!("cargo:rerun-if-changed=.git/index");
+    // Rerun on every commit or checkout (the reflog grows) and on every edit of what the
+    // binary is built from: with only HEAD and the index watched, a build after an unstaged
+    // edit kept the last clean commit and no "-dirty".
+    for path in [
+        ".git/HEAD",
+        ".git/index",
+        ".git/logs/HEAD",
+        "src",
+        "Cargo.toml",
+        "build.rs",
+    ] {
+        println!("cargo:rerun-if-changed={path}");
+    }
 }
