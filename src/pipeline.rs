@@ -146,7 +146,7 @@ fn twin_file(study: &Study, job: &TwinJob) -> PathBuf {
 /// The specimen-level adjustment by the factor `s`. A UCS specimen's strengths are scaled
 /// (its modulus is compared with the lab's too, so the stiffnesses stay); a point-load
 /// specimen's stresses are (strengths and stiffnesses: the lab measured no stiffness of it),
-/// under which its peak scales exactly by `s` (`calibrate::scale_stresses`). A strength scale
+/// under which its peak scales by `s` in exact arithmetic (`calibrate::scale_stresses`). A strength scale
 /// alone cannot fit every point-load specimen: at strengths scaled down several times the
 /// broken block still carries load by contact stiffness and friction, and the peak stops
 /// following the strengths (the README's specimen-fit section).
@@ -933,7 +933,9 @@ pub fn protocol_runs<'a>(study: &'a Study, run: &'a StudyRun) -> Vec<ProtocolRun
             scale measured from its two runs) and rerun; the nearer of the two trials is kept. \
             A UCS specimen's strengths are scaled (its modulus stays); a point-load specimen's \
             stresses are (strengths, moduli and stiffnesses, with the loader speed by the \
-            square root: its peak scales exactly), since a strength scale alone cannot bring \
+            square root: by dimensional analysis its peak scales by the factor, up to the \
+            unscaled genesis stress and to twins that take another failure path at the \
+            smallest perturbation), since a strength scale alone cannot bring \
             every point-load twin to its lab force (the broken block carries load by contact \
             stiffness and friction). Fitted to the very values it is compared with, so its R2 \
             is not a prediction; the leave-one-out R2 is."
