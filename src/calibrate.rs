@@ -828,6 +828,12 @@ impl CalibratedFile {
     }
 
     /// The study with these parameters in place of the config's; its hash covers both files.
+    /// The file the study's `[calibration]` names (relative to its config), and its SHA-256.
+    pub fn read_for(study: &Study) -> anyhow::Result<(CalibratedFile, String)> {
+        let settings = study.raw.calibration.clone().unwrap_or_default();
+        CalibratedFile::read(&settings.file_path(&study.config_path))
+    }
+
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
         let mut raw = study.raw.clone();
         raw.matrix = self.matrix.clone();

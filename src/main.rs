@@ -293,10 +293,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             use std::io::Write;
             let mut base = Study::load(&config)?;
             if calibrated {
-                let settings = base.raw.calibration.clone().unwrap_or_default();
-                let (file, sha) = shale_dem::calibrate::CalibratedFile::read(
-                    &settings.file_path(&base.config_path),
-                )?;
+                let (file, sha) = shale_dem::calibrate::CalibratedFile::read_for(&base)?;
                 base = file.apply(&base, &sha)?;
             }
             let kind = match test.as_str() {

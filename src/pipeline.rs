@@ -362,9 +362,7 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
             if settings.mode == "run" {
                 crate::calibrate::run(study, &lab, bars)?;
             }
-            Some(crate::calibrate::CalibratedFile::read(
-                &settings.file_path(&study.config_path),
-            )?)
+            Some(crate::calibrate::CalibratedFile::read_for(study)?)
         }
         other => anyhow::bail!(
             "config {}: calibration.mode '{other}': use off, file or run",

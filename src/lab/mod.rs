@@ -18,8 +18,8 @@ pub(crate) struct Drive {
     pub record_every: u64,
     pub equilibrium_ratio: Option<f64>,
     pub max_relax_steps: u64,
-    /// Stop once past the peak and below this fraction of it (if `Some`)...
-    pub stop_drop: Option<f64>,
+    /// Stop once past the peak and below this fraction of it...
+    pub stop_drop: f64,
     /// ...at a strain (closure) at least `1 + post_peak_margin` times that at the peak...
     pub post_peak_margin: f64,
     /// ...and at least this much past it.
@@ -124,7 +124,7 @@ pub(crate) fn drive(
         // `stop_drop` for a moment before the specimen as a whole carries more: the drop must
         // last until the strain is `1 + post_peak_margin` times the strain at the peak.
         let damaged = w.breaks.len() > breaks0;
-        let dropped = d.stop_drop.is_some_and(|drop| y < drop * out.peak);
+        let dropped = y < d.stop_drop * out.peak;
         let past = x > out.peak_x * (1.0 + d.post_peak_margin) && x > out.peak_x + d.post_peak_min;
         if damaged && past && dropped {
             out.stopped_by = "post-peak drop";

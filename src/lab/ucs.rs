@@ -114,7 +114,7 @@ pub fn run_ucs(
         record_every: p.record_every,
         equilibrium_ratio: p.equilibrium_ratio,
         max_relax_steps: p.max_relax_steps,
-        stop_drop: Some(p.stop_drop),
+        stop_drop: p.stop_drop,
         post_peak_margin: p.post_peak_margin,
         post_peak_min: 0.0,
         max_x: p.max_strain,

@@ -1,6 +1,6 @@
 //! The virtual laboratory: genesis, lamination, UCS and point-load tests.
 
-use shale_dem::config::Study;
+use shale_dem::config::{RawConfig, Study};
 use shale_dem::dem::{Law, SimParams};
 use shale_dem::lab::{run_point_load, run_ucs};
 use shale_dem::specimen::build::build;
@@ -270,22 +270,39 @@ fn a_cached_packing_is_bit_identical_to_a_fresh_one() {
     assert_eq!(bits(&w1.particles.theta), bits(&w2.particles.theta));
 }
 
-/// The shipped study with a stiff, strong rock of the lab's order (E about 10-15 GPa, UCS
-/// about 10-25 MPa), as in the calibration test.
-fn stiff_study(name: &str) -> Study {
-    let s = study(name);
+/// `s` with its raw config edited by `change` (same config path, hash and cache folder).
+fn edited(s: &Study, change: impl FnOnce(&mut RawConfig)) -> Study {
     let mut raw = s.raw.clone();
-    raw.matrix.kratio = 2.5;
-    raw.matrix.emod_gpa = 40.0;
-    raw.matrix.tensile_mpa = 15.0;
-    raw.matrix.cohesion_mpa = 20.0;
-    raw.lamination.kn_gpa_per_m = 4000.0;
-    raw.lamination.ks_gpa_per_m = 1372.0;
-    raw.lamination.tensile_mpa = 3.0;
-    raw.lamination.cohesion_mpa = 8.0;
+    change(&mut raw);
     let mut out = Study::from_raw(raw, &s.config_path, s.config_sha256.clone()).unwrap();
     out.cache_dir = s.cache_dir.clone();
     out
+}
+
+/// The shipped study with matrix (modulus GPa, tensile MPa, cohesion MPa, kn/ks 2.5) and joints
+/// (kn, ks GPa/m, tensile, cohesion MPa) replaced.
+fn rock_study(name: &str, matrix: [f64; 3], joints: [f64; 4]) -> Study {
+    edited(&study(name), |raw| {
+        raw.matrix.kratio = 2.5;
+        [
+            raw.matrix.emod_gpa,
+            raw.matrix.tensile_mpa,
+            raw.matrix.cohesion_mpa,
+        ] = matrix;
+        let l = &mut raw.lamination;
+        [
+            l.kn_gpa_per_m,
+            l.ks_gpa_per_m,
+            l.tensile_mpa,
+            l.cohesion_mpa,
+        ] = joints;
+    })
+}
+
+/// The shipped study with a stiff, strong rock of the lab's order (E about 10-15 GPa, UCS
+/// about 10-25 MPa), as in the calibration test.
+fn stiff_study(name: &str) -> Study {
+    rock_study(name, [40.0, 15.0, 20.0], [4000.0, 1372.0, 3.0, 8.0])
 }
 
 /// Quasi-static loading: at the shipped platen speed, halving it changes the mean UCS of four
@@ -327,10 +344,7 @@ fn halving_the_default_platen_speed_changes_the_ucs_by_less_than_3_percent() {
 fn scaling_every_stress_scales_the_point_load_peak_by_the_same_factor() {
     let s = stiff_study("similarity");
     let scale = 0.2;
-    let mut raw = s.raw.clone();
-    shale_dem::calibrate::scale_stresses(&mut raw, scale);
-    let mut scaled = Study::from_raw(raw, &s.config_path, s.config_sha256.clone()).unwrap();
-    scaled.cache_dir = s.cache_dir.clone();
+    let scaled = edited(&s, |raw| shale_dem::calibrate::scale_stresses(raw, scale));
     for angle in [0.0, 90.0] {
         let (w, _) = build(&s, [0.025, 0.025], angle, true, 7, true).unwrap();
         let (w2, _) = build(&scaled, [0.025, 0.025], angle, true, 7, true).unwrap();
@@ -350,22 +364,10 @@ fn scaling_every_stress_scales_the_point_load_peak_by_the_same_factor() {
     }
 }
 
-/// The shipped study with the rock-level calibration's kind of rock: laminae 25 times weaker in
-/// tension than the matrix (`calibrated.toml`, rounded).
+/// The shipped study with the previous rock-level calibration's kind of rock (session 4's
+/// `calibrated.toml`, rounded): laminae 25 times weaker in tension than the matrix.
 fn weak_joint_study(name: &str) -> Study {
-    let s = study(name);
-    let mut raw = s.raw.clone();
-    raw.matrix.kratio = 2.5;
-    raw.matrix.emod_gpa = 14.0;
-    raw.matrix.tensile_mpa = 2.8;
-    raw.matrix.cohesion_mpa = 13.9;
-    raw.lamination.kn_gpa_per_m = 1026.0;
-    raw.lamination.ks_gpa_per_m = 352.0;
-    raw.lamination.tensile_mpa = 0.112;
-    raw.lamination.cohesion_mpa = 3.6;
-    let mut out = Study::from_raw(raw, &s.config_path, s.config_sha256.clone()).unwrap();
-    out.cache_dir = s.cache_dir.clone();
-    out
+    rock_study(name, [14.0, 2.8, 13.9], [1026.0, 352.0, 0.112, 3.6])
 }
 
 /// Loads a half-size laminated (parallel) specimen of the weak-joint rock to 80% of its strain
