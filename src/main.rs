@@ -78,6 +78,13 @@ enum Command {
         #[arg(long)]
         calibrated: bool,
     },
+    /// State every convergence study in the config's `report.studies_dir` as the report does:
+    /// the pooled mean per value, the change with its standard error and 95% interval, and
+    /// the verdict on the pipeline's own speed and disc size.
+    Studies {
+        #[arg(long, default_value = "pipeline.toml")]
+        config: PathBuf,
+    },
     /// Audit the lab data alone: recompute every derived number and list the disagreements.
     Audit {
         #[arg(long, default_value = "pipeline.toml")]
@@ -356,6 +363,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     writeln!(f, "{text}").with_context(|| format!("writing {}", path.display()))?;
                 }
                 previous = Some(mean);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Studies { config } => {
+            let study = Study::load(&config)?;
+            let sweeps = shale_dem::studies::load(&study.studies_dir)?;
+            for s in shale_dem::studies::statements(&study, &sweeps) {
+                println!("{s}\n");
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -38,14 +38,132 @@ pub struct SweepLine {
     pub git_commit: String,
 }
 
-/// A sweep file: its name and lines, in order.
+/// One value of a sweep with every specimen run at it: the lines of that value pooled (a sweep
+/// is extended by appending more seeds).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Value {
+    pub value: f64,
+    pub seeds: Vec<u64>,
+    /// UCS (MPa) or point-load failure force (kN), one per seed.
+    pub peaks: Vec<f64>,
+    pub particles: Vec<usize>,
+}
+
+impl Value {
+    pub fn mean(&self) -> f64 {
+        self.peaks.iter().sum::<f64>() / self.peaks.len() as f64
+    }
+
+    fn peak_of(&self, seed: u64) -> Option<f64> {
+        self.seeds
+            .iter()
+            .position(|s| *s == seed)
+            .map(|k| self.peaks[k])
+    }
+}
+
+/// A sweep file: its name, its lines in order, and its values with their lines pooled.
 pub struct Sweep {
     pub file: String,
     pub lines: Vec<SweepLine>,
+    pub values: Vec<Value>,
+    /// The commits the lines were run at, in order of first appearance.
+    pub commits: Vec<String>,
+}
+
+impl Sweep {
+    /// Pools the lines of each value, in order of first appearance. `lines` carry their line
+    /// numbers (from 1). Lines of one file must be one study: the same test, parameter,
+    /// orientation, lamination, unit and configuration; a seed may run once per value. Errors
+    /// name the file and the lines.
+    pub fn new(file: &str, lines: Vec<(usize, SweepLine)>) -> anyhow::Result<Sweep> {
+        let Some((n0, first)) = lines.first().cloned() else {
+            anyhow::bail!("{file}: no sweep lines");
+        };
+        let mut values: Vec<Value> = Vec::new();
+        let mut commits: Vec<String> = Vec::new();
+        for (n, l) in &lines {
+            if l.peaks.len() != l.seeds.len()
+                || l.particles.len() != l.seeds.len()
+                || l.peaks.is_empty()
+            {
+                anyhow::bail!(
+                    "{file} line {n}: {} peaks and {} disc counts for {} seeds",
+                    l.peaks.len(),
+                    l.particles.len(),
+                    l.seeds.len()
+                );
+            }
+            let same = (&l.test, &l.param, &l.orientation, l.laminated, &l.unit)
+                == (
+                    &first.test,
+                    &first.param,
+                    &first.orientation,
+                    first.laminated,
+                    &first.unit,
+                );
+            if !same {
+                anyhow::bail!(
+                    "{file} line {n}: a different study from line {n0} ({} {} {} against {} {} {})",
+                    l.test,
+                    l.param,
+                    l.orientation,
+                    first.test,
+                    first.param,
+                    first.orientation
+                );
+            }
+            if l.config_sha256 != first.config_sha256 {
+                anyhow::bail!(
+                    "{file} line {n}: configuration {} differs from line {n0}'s {}: pooled \
+                     specimens must come from one configuration",
+                    l.config_sha256,
+                    first.config_sha256
+                );
+            }
+            if let Some(k) = l.peaks.iter().position(|p| !p.is_finite()) {
+                anyhow::bail!("{file} line {n}: peak of seed {} is not finite", l.seeds[k]);
+            }
+            if !commits.contains(&l.git_commit) {
+                commits.push(l.git_commit.clone());
+            }
+            let v = match values.iter_mut().find(|v| close(v.value, l.value)) {
+                Some(v) => v,
+                None => {
+                    values.push(Value {
+                        value: l.value,
+                        seeds: Vec::new(),
+                        peaks: Vec::new(),
+                        particles: Vec::new(),
+                    });
+                    values.last_mut().expect("just pushed")
+                }
+            };
+            for (k, &seed) in l.seeds.iter().enumerate() {
+                if v.seeds.contains(&seed) {
+                    anyhow::bail!(
+                        "{file} line {n}: seed {seed} already run at {} {}",
+                        l.param,
+                        l.value
+                    );
+                }
+                v.seeds.push(seed);
+                v.peaks.push(l.peaks[k]);
+                v.particles.push(l.particles[k]);
+            }
+        }
+        Ok(Sweep {
+            file: file.to_string(),
+            lines: lines.into_iter().map(|(_, l)| l).collect(),
+            values,
+            commits,
+        })
+    }
 }
 
 /// Reads every `*.jsonl` in `dir` (sorted by name); a missing folder is no studies. A line that
-/// does not parse is an error naming the file and line.
+/// does not parse, or does not belong with the file's other lines, is an error naming the file
+/// and line.
 pub fn load(dir: &Path) -> anyhow::Result<Vec<Sweep>> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Ok(Vec::new());
@@ -66,22 +184,18 @@ pub fn load(dir: &Path) -> anyhow::Result<Vec<Sweep>> {
             }
             let l: SweepLine = serde_json::from_str(line)
                 .with_context(|| format!("{} line {}: not a sweep line", path.display(), k + 1))?;
-            if l.peaks.len() != l.seeds.len() || l.peaks.is_empty() {
-                anyhow::bail!(
-                    "{} line {}: {} peaks for {} seeds",
-                    path.display(),
-                    k + 1,
-                    l.peaks.len(),
-                    l.seeds.len()
-                );
-            }
-            lines.push(l);
+            lines.push((k + 1, l));
         }
-        let file = path
+        if lines.is_empty() {
+            continue;
+        }
+        out.push(Sweep::new(&path.display().to_string(), lines)?);
+    }
+    for s in &mut out {
+        s.file = Path::new(&s.file)
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        out.push(Sweep { file, lines });
     }
     Ok(out)
 }
@@ -90,16 +204,185 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// The relative change of the mean peak from `from` to `to` in a sweep, if it has both values.
-pub fn change(s: &Sweep, from: f64, to: f64) -> Option<f64> {
-    let a = s.lines.iter().find(|l| close(l.value, from))?;
-    let b = s.lines.iter().find(|l| close(l.value, to))?;
-    Some(b.mean_peak / a.mean_peak - 1.0)
+/// The two-sided 95% quantile of Student's t with `df` degrees of freedom (df >= 1).
+pub fn t975(df: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::INFINITY,
+        1..=30 => TABLE[df - 1],
+        // Within 0.003 of the exact quantile above 30 degrees of freedom.
+        _ => 1.96 + 2.4 / df as f64,
+    }
+}
+
+/// The relative change of the mean peak between two values of a sweep, with its standard
+/// error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Change {
+    /// mean(to) / mean(from) - 1.
+    pub relative: f64,
+    /// Standard error of `relative` (first-order, ratio of means); NaN below two specimens.
+    pub se: f64,
+    /// Specimens at each value (the common seeds, when paired).
+    pub n: (usize, usize),
+    /// Paired: the same specimens at both values (a speed sweep; the packing does not depend
+    /// on the speed). Unpaired: different packings (a disc-size sweep).
+    pub paired: bool,
+    /// Degrees of freedom of the interval.
+    pub df: usize,
+}
+
+impl Change {
+    /// The 95% interval of `relative`.
+    pub fn interval(&self) -> (f64, f64) {
+        let h = t975(self.df) * self.se;
+        (self.relative - h, self.relative + h)
+    }
+}
+
+fn sample_var(x: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)
+}
+
+/// The change of the mean peak from value `from` to value `to`, if the sweep has both. A
+/// speed sweep is paired by seed (the common seeds only): the standard error of the ratio of
+/// means R is sd(b - R a) / (sqrt(n) mean(a)). A disc-size sweep is not (every value has its own
+/// packings): R sqrt(var(a) / (n_a mean(a)^2) + var(b) / (n_b mean(b)^2)), with the smaller
+/// sample's degrees of freedom (conservative).
+pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
+    let a = s.values.iter().find(|v| close(v.value, from))?;
+    let b = s.values.iter().find(|v| close(v.value, to))?;
+    let paired = s.lines.first()?.param == "speed";
+    if paired {
+        let (x, y): (Vec<f64>, Vec<f64>) = a
+            .seeds
+            .iter()
+            .zip(&a.peaks)
+            .filter_map(|(seed, pa)| b.peak_of(*seed).map(|pb| (*pa, pb)))
+            .unzip();
+        if x.is_empty() {
+            return None;
+        }
+        let n = x.len();
+        let (ma, mb) = (
+            x.iter().sum::<f64>() / n as f64,
+            y.iter().sum::<f64>() / n as f64,
+        );
+        let r = mb / ma;
+        let se = if n >= 2 {
+            let d: Vec<f64> = x.iter().zip(&y).map(|(a, b)| b - r * a).collect();
+            (sample_var(&d) / n as f64).sqrt() / ma
+        } else {
+            f64::NAN
+        };
+        Some(Change {
+            relative: r - 1.0,
+            se,
+            n: (n, n),
+            paired,
+            df: n.saturating_sub(1),
+        })
+    } else {
+        let (na, nb) = (a.peaks.len(), b.peaks.len());
+        let (ma, mb) = (a.mean(), b.mean());
+        let r = mb / ma;
+        let se = if na >= 2 && nb >= 2 {
+            r * (sample_var(&a.peaks) / (na as f64 * ma * ma)
+                + sample_var(&b.peaks) / (nb as f64 * mb * mb))
+                .sqrt()
+        } else {
+            f64::NAN
+        };
+        Some(Change {
+            relative: r - 1.0,
+            se,
+            n: (na, nb),
+            paired,
+            df: na.min(nb).saturating_sub(1),
+        })
+    }
+}
+
+/// Whether a change meets a criterion |change| < tolerance, judged on its 95% interval.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    /// The whole interval is inside the tolerance.
+    Within,
+    /// The whole interval is outside it.
+    Outside,
+    /// The interval straddles a bound: these specimens cannot tell. `needed`: about how many
+    /// specimens per value would, if the change and the scatter stay as measured (None: more
+    /// than 100,000, or the change sits on the bound).
+    Unresolved { needed: Option<usize> },
+}
+
+pub fn verdict(c: &Change, tolerance: f64) -> Verdict {
+    if !c.se.is_finite() {
+        return Verdict::Unresolved { needed: None };
+    }
+    let (lo, hi) = c.interval();
+    if lo > -tolerance && hi < tolerance {
+        return Verdict::Within;
+    }
+    if lo > tolerance || hi < -tolerance {
+        return Verdict::Outside;
+    }
+    // The interval's half-width at N specimens per value: t(N - 1) se sqrt(n / N).
+    let gap = (tolerance - c.relative.abs()).abs();
+    let n = c.n.0.min(c.n.1);
+    let needed =
+        (n + 1..=100_000).find(|&m| t975(m - 1) * c.se * (n as f64 / m as f64).sqrt() < gap);
+    Verdict::Unresolved { needed }
+}
+
+/// The sentence on one change against its criterion.
+fn judged(what: &str, c: &Change, tolerance: f64) -> String {
+    let (lo, hi) = c.interval();
+    let pct = |x: f64| format!("{:+.1}%", 100.0 * x);
+    let sample = if c.paired {
+        format!("{} paired specimens", c.n.0)
+    } else {
+        format!("{} and {} specimens", c.n.0, c.n.1)
+    };
+    let tol = format!("{:.0}%", 100.0 * tolerance);
+    let outcome = match verdict(c, tolerance) {
+        Verdict::Within => format!("within the {tol} criterion over the whole interval"),
+        Verdict::Outside => format!("outside the {tol} criterion over the whole interval"),
+        Verdict::Unresolved { needed } => format!(
+            "the interval straddles the {tol} criterion, so these specimens cannot tell{}",
+            match needed {
+                Some(n) => format!(
+                    " (about {n} per value would, if the change and the scatter stay as measured)"
+                ),
+                None => String::new(),
+            }
+        ),
+    };
+    if c.se.is_finite() {
+        format!(
+            " {what}: {} (standard error {:.1}%, {sample}; 95% interval {} to {}): {outcome}.",
+            pct(c.relative),
+            100.0 * c.se,
+            pct(lo),
+            pct(hi)
+        )
+    } else {
+        format!(
+            " {what}: {} ({sample}, no error estimate): {outcome}.",
+            pct(c.relative)
+        )
+    }
 }
 
 /// One sentence per sweep: its values, means and changes, and, where it holds the pipeline's
 /// own setting and the next one (half the speed; the smallest radius over sqrt 2, about twice
-/// the discs), whether that change meets the criterion.
+/// the discs), whether that change meets the criterion, judged on its 95% interval.
 pub fn statements(study: &Study, sweeps: &[Sweep]) -> Vec<String> {
     sweeps.iter().filter_map(|s| statement(study, s)).collect()
 }
@@ -112,17 +395,19 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         "point-load force"
     };
     let means: Vec<String> = s
-        .lines
+        .values
         .iter()
-        .map(|l| format!("{:.3}", l.mean_peak))
+        .map(|v| format!("{:.3}", v.mean()))
         .collect();
+    let counts: Vec<String> = s.values.iter().map(|v| v.peaks.len().to_string()).collect();
+    // Paired over the common seeds in a speed sweep, as the verdict.
     let changes: Vec<String> = s
-        .lines
-        .iter()
-        .filter_map(|l| l.relative_change_from_previous)
-        .map(|c| format!("{:+.1}%", 100.0 * c))
+        .values
+        .windows(2)
+        .filter_map(|w| change(s, w[0].value, w[1].value))
+        .map(|c| format!("{:+.1}%", 100.0 * c.relative))
         .collect();
-    let discs = |l: &SweepLine| l.particles.iter().sum::<usize>() / l.particles.len().max(1);
+    let discs = |v: &Value| v.particles.iter().sum::<usize>() / v.particles.len().max(1);
     let (what, values, verdict) = match first.param.as_str() {
         "speed" => {
             let default = if first.test == "ucs" {
@@ -131,44 +416,33 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
                 study.point_load.speed
             };
             let verdict = change(s, default, 0.5 * default).map(|c| {
-                format!(
-                    " Halving the pipeline's {default} m/s: {:+.1}%, {} the {:.0}% criterion.",
-                    100.0 * c,
-                    if c.abs() < RATE_TOLERANCE {
-                        "within"
-                    } else {
-                        "outside"
-                    },
-                    100.0 * RATE_TOLERANCE
+                judged(
+                    &format!("Halving the pipeline's {default} m/s"),
+                    &c,
+                    RATE_TOLERANCE,
                 )
             });
-            let values: Vec<String> = s.lines.iter().map(|l| format!("{}", l.value)).collect();
+            let values: Vec<String> = s.values.iter().map(|v| format!("{}", v.value)).collect();
             ("speed (m/s)", values.join(" / "), verdict)
         }
         "rmin" => {
             let default = study.rmin * 1e3;
             let finer = s
-                .lines
+                .values
                 .iter()
-                .map(|l| l.value)
+                .map(|v| v.value)
                 .find(|v| (v / default - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.02);
             let verdict = finer.and_then(|f| change(s, default, f)).map(|c| {
-                format!(
-                    " Doubling the pipeline's disc count (smallest radius {default} mm): {:+.1}%, \
-                     {} the {:.0}% criterion.",
-                    100.0 * c,
-                    if c.abs() < RESOLUTION_TOLERANCE {
-                        "within"
-                    } else {
-                        "outside"
-                    },
-                    100.0 * RESOLUTION_TOLERANCE
+                judged(
+                    &format!("Doubling the pipeline's disc count (smallest radius {default} mm)"),
+                    &c,
+                    RESOLUTION_TOLERANCE,
                 )
             });
             let values: Vec<String> = s
-                .lines
+                .values
                 .iter()
-                .map(|l| format!("{} mm ({} discs)", l.value, discs(l)))
+                .map(|v| format!("{} mm ({} discs)", v.value, discs(v)))
                 .collect();
             ("smallest radius", values.join(" / "), verdict)
         }
@@ -183,7 +457,7 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         } else {
             " without lamination"
         },
-        first.seeds.len(),
+        counts.join(" / "),
         means.join(" / "),
         first.unit,
         if changes.is_empty() {
@@ -194,7 +468,7 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         verdict.unwrap_or_default(),
         s.file,
         &first.config_sha256[..first.config_sha256.len().min(12)],
-        first.git_commit
+        s.commits.join(", ")
     ))
 }
 
@@ -202,77 +476,209 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
 mod tests {
     use super::*;
 
-    fn line(param: &str, value: f64, mean: f64, change: Option<f64>) -> SweepLine {
+    fn line(param: &str, value: f64, seeds: &[u64], peaks: &[f64]) -> SweepLine {
+        let mean = peaks.iter().sum::<f64>() / peaks.len() as f64;
         SweepLine {
             test: "ucs".into(),
             param: param.into(),
             value,
             orientation: "parallel".into(),
             laminated: true,
-            seeds: vec![1, 2],
-            peaks: vec![mean, mean],
+            seeds: seeds.to_vec(),
+            peaks: peaks.to_vec(),
             mean_peak: mean,
             unit: "MPa".into(),
-            relative_change_from_previous: change,
-            particles: vec![1000, 1002],
+            relative_change_from_previous: None,
+            particles: seeds.iter().map(|s| 1000 + *s as usize).collect(),
             wall_s: 1.0,
             config_sha256: "abcdef0123456789".into(),
             git_commit: "c0ffee".into(),
         }
     }
 
+    fn sweep(lines: Vec<SweepLine>) -> anyhow::Result<Sweep> {
+        Sweep::new(
+            "s.jsonl",
+            lines
+                .into_iter()
+                .enumerate()
+                .map(|(k, l)| (k + 1, l))
+                .collect(),
+        )
+    }
+
     fn shipped() -> Study {
         Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).unwrap()
     }
 
+    /// Twelve specimens with a 20% spread of strength between them.
+    const SEEDS: [u64; 12] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12];
+    const BASE: [f64; 12] = [
+        10.0, 12.0, 9.0, 11.5, 13.0, 8.5, 10.5, 12.5, 9.5, 11.0, 14.0, 8.0,
+    ];
+
+    /// `BASE` times `factor`, with a per-specimen jitter of +-`jitter` (relative).
+    fn moved(factor: f64, jitter: f64) -> Vec<f64> {
+        BASE.iter()
+            .enumerate()
+            .map(|(k, b)| b * factor * (1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 }))
+            .collect()
+    }
+
     #[test]
-    fn the_rate_verdict_uses_the_pipelines_speed_and_half_of_it() {
+    fn a_rate_effect_hidden_in_paired_data_is_found_and_none_is_found_where_there_is_none() {
         let study = shipped();
         let v = study.ucs.platen_speed;
-        let s = Sweep {
-            file: "rate.jsonl".into(),
-            lines: vec![
-                line("speed", 2.0 * v, 10.0, None),
-                line("speed", v, 9.0, Some(-0.1)),
-                line("speed", 0.5 * v, 8.91, Some(-0.01)),
-            ],
-        };
+        // A 6% drop at half speed, 0.5% jitter per specimen: outside the 3% criterion, though
+        // the specimens themselves scatter by 20% (pairing removes that).
+        let s = sweep(vec![
+            line("speed", v, &SEEDS, &BASE),
+            line("speed", 0.5 * v, &SEEDS, &moved(0.94, 0.005)),
+        ])
+        .unwrap();
+        let c = change(&s, v, 0.5 * v).unwrap();
+        assert!(c.paired && c.n == (12, 12));
+        assert_eq!(verdict(&c, RATE_TOLERANCE), Verdict::Outside, "{c:?}");
         let text = statement(&study, &s).unwrap();
-        assert!(text.contains("-1.0%, within the 3% criterion"), "{text}");
-        // Without the pipeline's speed in the sweep there is no verdict.
-        let s = Sweep {
-            file: "rate.jsonl".into(),
-            lines: vec![line("speed", 3.0 * v, 10.0, None)],
+        assert!(text.contains("outside the 3% criterion"), "{text}");
+        // No effect, same jitter: within.
+        let s = sweep(vec![
+            line("speed", v, &SEEDS, &BASE),
+            line("speed", 0.5 * v, &SEEDS, &moved(1.0, 0.005)),
+        ])
+        .unwrap();
+        let c = change(&s, v, 0.5 * v).unwrap();
+        assert_eq!(verdict(&c, RATE_TOLERANCE), Verdict::Within, "{c:?}");
+        assert!(statement(&study, &s)
+            .unwrap()
+            .contains("within the 3% criterion"));
+        // No effect but a 10% jitter per specimen (a chaotic failure): cannot tell, and the
+        // number of specimens that could is stated.
+        let s = sweep(vec![
+            line("speed", v, &SEEDS, &BASE),
+            line("speed", 0.5 * v, &SEEDS, &moved(1.0, 0.10)),
+        ])
+        .unwrap();
+        let c = change(&s, v, 0.5 * v).unwrap();
+        let Verdict::Unresolved { needed: Some(n) } = verdict(&c, RATE_TOLERANCE) else {
+            panic!("{c:?}");
         };
+        assert!(n > 12, "{n}");
+        assert!(statement(&study, &s).unwrap().contains("cannot tell"));
+        // Without the pipeline's speed in the sweep there is no verdict.
+        let s = sweep(vec![line("speed", 3.0 * v, &SEEDS, &BASE)]).unwrap();
         assert!(!statement(&study, &s).unwrap().contains("criterion"));
+    }
+
+    #[test]
+    fn the_paired_standard_error_is_the_ratio_estimators() {
+        // a = (10, 12), b = (9, 12): R = 21/22, d = b - R a = (-6/11, +6/11), sd(d) = 6 sqrt(2)/11,
+        // se = sd(d) / (sqrt(2) * 11) = 6/121.
+        let s = sweep(vec![
+            line("speed", 1.0, &[1, 2], &[10.0, 12.0]),
+            line("speed", 0.5, &[2, 1], &[12.0, 9.0]),
+        ])
+        .unwrap();
+        let c = change(&s, 1.0, 0.5).unwrap();
+        assert!((c.relative - (21.0 / 22.0 - 1.0)).abs() < 1e-12, "{c:?}");
+        assert!((c.se - 6.0 / 121.0).abs() < 1e-12, "{c:?}");
+        assert_eq!(c.df, 1);
+        let (lo, hi) = c.interval();
+        assert!((hi - lo - 2.0 * 12.706 * 6.0 / 121.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_unpaired_standard_error_adds_both_relative_variances() {
+        // a = (10, 12, 14): mean 12, var 4; b = (9, 10, 11): mean 10, var 1.
+        // se = (10/12) sqrt(4 / (3 * 144) + 1 / (3 * 100)).
+        let s = sweep(vec![
+            line("rmin", 0.7, &[1, 2, 3], &[10.0, 12.0, 14.0]),
+            line("rmin", 0.495, &[1, 2, 3], &[9.0, 10.0, 11.0]),
+        ])
+        .unwrap();
+        let c = change(&s, 0.7, 0.495).unwrap();
+        let want = 10.0 / 12.0 * (4.0 / 432.0 + 1.0 / 300.0f64).sqrt();
+        assert!(!c.paired && (c.se - want).abs() < 1e-12, "{c:?}");
+        assert!((c.relative + 1.0 / 6.0).abs() < 1e-12);
     }
 
     #[test]
     fn the_resolution_verdict_takes_the_radius_over_root_two() {
         let study = shipped();
         let r = study.rmin * 1e3;
-        let s = Sweep {
-            file: "res.jsonl".into(),
-            lines: vec![
-                line("rmin", r, 12.0, None),
-                line(
-                    "rmin",
-                    (r / 2f64.sqrt() * 1000.0).round() / 1000.0,
-                    10.5,
-                    Some(-0.125),
-                ),
-            ],
-        };
+        let finer = (r / 2f64.sqrt() * 1000.0).round() / 1000.0;
+        // Different packings at each radius (no pairing): a 12.5% drop well above the scatter.
+        let s = sweep(vec![
+            line(
+                "rmin",
+                r,
+                &SEEDS[..6],
+                &[12.0, 12.2, 11.8, 12.1, 11.9, 12.0],
+            ),
+            line(
+                "rmin",
+                finer,
+                &SEEDS[..6],
+                &[10.5, 10.6, 10.4, 10.55, 10.45, 10.5],
+            ),
+        ])
+        .unwrap();
         let text = statement(&study, &s).unwrap();
-        assert!(text.contains("-12.5%, outside the 10% criterion"), "{text}");
-        assert!(text.contains("1001 discs"), "{text}");
+        assert!(text.contains("-12.5%"), "{text}");
+        assert!(text.contains("outside the 10% criterion"), "{text}");
+        assert!(text.contains("1003 discs"), "{text}");
+    }
+
+    #[test]
+    fn lines_of_one_value_pool_and_a_seed_run_twice_or_another_config_is_an_error() {
+        let s = sweep(vec![
+            line("speed", 1.0, &[1, 2], &[10.0, 12.0]),
+            line("speed", 0.5, &[1, 2], &[9.0, 11.0]),
+            line("speed", 1.0, &[3], &[14.0]),
+            line("speed", 0.5, &[3], &[13.0]),
+        ])
+        .unwrap();
+        assert_eq!(s.values.len(), 2);
+        assert_eq!(s.values[0].seeds, vec![1, 2, 3]);
+        assert!((s.values[0].mean() - 12.0).abs() < 1e-12);
+        assert_eq!(change(&s, 1.0, 0.5).unwrap().n, (3, 3));
+        let err = sweep(vec![
+            line("speed", 1.0, &[1, 2], &[10.0, 12.0]),
+            line("speed", 1.0, &[2], &[12.0]),
+        ])
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(err.contains("s.jsonl line 2: seed 2 already run"), "{err}");
+        let mut other = line("speed", 0.5, &[1], &[9.0]);
+        other.config_sha256 = "0123".into();
+        let err = sweep(vec![line("speed", 1.0, &[1], &[10.0]), other])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("line 2: configuration 0123 differs from line 1"),
+            "{err}"
+        );
+        let mut short = line("speed", 1.0, &[1, 2], &[10.0, 12.0]);
+        short.peaks.pop();
+        let err = sweep(vec![short]).err().unwrap().to_string();
+        assert!(err.contains("line 1: 1 peaks"), "{err}");
+    }
+
+    #[test]
+    fn student_t_quantiles() {
+        assert_eq!(t975(3), 3.182);
+        assert!((t975(60) - 2.000).abs() < 0.003);
+        assert!((t975(120) - 1.980).abs() < 0.003);
+        assert!(t975(0).is_infinite());
     }
 
     #[test]
     fn a_bad_line_is_an_error_naming_file_and_line() {
         let dir = std::env::temp_dir().join(format!("shale-dem-studies-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let good = serde_json::to_string(&line("speed", 0.1, 1.0, None)).unwrap();
+        let good = serde_json::to_string(&line("speed", 0.1, &[1], &[1.0])).unwrap();
         std::fs::write(dir.join("a.jsonl"), format!("{good}\n{{\"test\": 3}}\n")).unwrap();
         let err = format!("{:#}", load(&dir).err().unwrap());
         assert!(err.contains("a.jsonl line 2"), "{err}");
