@@ -16,8 +16,11 @@
 //!    when every target is within tolerance, when two steps from a fresh Jacobian fail (the
 //!    noise floor), when two accepted steps gain under 2%, or at the iteration limit.
 //!
-//! Every evaluation runs each test in both orientations on the same `seeds` specimens (common
-//! random numbers: packing noise is the same at every point, so it cannot steer the search),
+//! Every evaluation runs the UCS test in both orientations on the same `seeds` specimens and
+//! the point-load test on the same `point_load_seeds` blocks (common random numbers: packing
+//! noise is the same at every point, so it cannot steer the search; a block's failure force
+//! also scatters from one parameter point to the next, as a chaotic system's outcome does, and
+//! only more blocks average that out: they are cheap),
 //! all simulations of an evaluation (and of all finite-difference points) in parallel with
 //! rayon, the longest first. One serial engine per simulation: the result does not depend on
 //! the thread count.
@@ -170,9 +173,12 @@ pub struct RawCalibration {
     /// config file).
     #[serde(default = "default_file")]
     pub file: String,
-    /// Specimens (seeds) per orientation and test in every evaluation.
+    /// UCS specimens (seeds) per orientation in every evaluation.
     #[serde(default = "default_seeds")]
     pub seeds: usize,
+    /// Point-load blocks per orientation in every evaluation (default: `seeds`).
+    #[serde(default)]
+    pub point_load_seeds: Option<usize>,
     #[serde(default = "default_iterations")]
     pub max_iterations: usize,
     /// Relative tolerance of every target.
@@ -208,6 +214,7 @@ impl Default for RawCalibration {
             mode: default_mode(),
             file: default_file(),
             seeds: default_seeds(),
+            point_load_seeds: None,
             max_iterations: default_iterations(),
             tolerance: default_tolerance(),
             matrix_kratio: None,
@@ -313,7 +320,10 @@ pub struct Problem {
     pub base: RawConfig,
     pub config_path: PathBuf,
     pub knobs: Vec<Knob>,
+    /// UCS specimens.
     pub seeds: Vec<u64>,
+    /// Point-load blocks (the first of them are the UCS seeds).
+    pub point_load_seeds: Vec<u64>,
     pub targets: Targets,
     pub tolerance: f64,
     pub max_iterations: usize,
@@ -357,9 +367,9 @@ impl Problem {
     /// The problem of a loaded study and its lab data.
     pub fn new(study: &Study, lab: &LabData) -> anyhow::Result<Problem> {
         let c = study.raw.calibration.clone().unwrap_or_default();
-        if c.seeds == 0 {
+        if c.seeds == 0 || c.point_load_seeds == Some(0) {
             bail!(
-                "config {}: calibration.seeds must be at least 1",
+                "config {}: calibration.seeds and point_load_seeds must be at least 1",
                 study.config_path.display()
             );
         }
@@ -378,6 +388,7 @@ impl Problem {
             config_path: study.config_path.clone(),
             knobs: c.knobs(),
             seeds: calibration_seeds(study.seed, c.seeds),
+            point_load_seeds: calibration_seeds(study.seed, c.point_load_seeds.unwrap_or(c.seeds)),
             targets: Targets::from_lab(lab)?,
             tolerance: c.tolerance,
             max_iterations: c.max_iterations,
@@ -430,7 +441,12 @@ impl Problem {
         let jobs: Vec<(usize, usize, u64)> = order
             .iter()
             .flat_map(|&t| {
-                (0..points.len()).flat_map(move |p| self.seeds.iter().map(move |s| (p, t, *s)))
+                let seeds = if t < 2 {
+                    &self.seeds
+                } else {
+                    &self.point_load_seeds
+                };
+                (0..points.len()).flat_map(move |p| seeds.iter().map(move |s| (p, t, *s)))
             })
             .collect();
         let out = longest_first(&jobs, |&(p, t, seed)| -> anyhow::Result<(f64, f64)> {
@@ -475,13 +491,13 @@ impl Problem {
         let mut sums = vec![[0.0f64; 6]; points.len()];
         for (&(p, t, _), r) in jobs.iter().zip(out) {
             let (e, peak) = r?;
-            let n = self.seeds.len() as f64;
             match t {
                 0 | 1 => {
+                    let n = self.seeds.len() as f64;
                     sums[p][t] += e / n;
                     sums[p][2 + t] += peak / n;
                 }
-                _ => sums[p][4 + (t - 2)] += peak / n,
+                _ => sums[p][4 + (t - 2)] += peak / self.point_load_seeds.len() as f64,
             }
         }
         Ok(points
@@ -733,9 +749,9 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
              similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
-             Broyden updates. Each evaluation runs UCS and point load in both orientations on \
-             the same {} specimens (common random numbers). {} simulations, {:.0} s on this \
-             machine; stopped: {}. {}",
+             Broyden updates. Each evaluation runs the UCS test in both orientations on the same \
+             {} specimens and the point load on the same {} blocks (common random numbers). {} \
+             simulations, {:.0} s on this machine; stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()
@@ -743,6 +759,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 .collect::<Vec<_>>()
                 .join(", "),
             problem.seeds.len(),
+            problem.point_load_seeds.len(),
             out.simulations,
             out.wall_s,
             out.stop,
@@ -854,7 +871,7 @@ pub fn run(
     bars: &indicatif::MultiProgress,
 ) -> anyhow::Result<CalibratedFile> {
     let problem = Problem::new(study, lab)?;
-    let per_eval = 4 * problem.seeds.len();
+    let per_eval = 2 * (problem.seeds.len() + problem.point_load_seeds.len());
     let estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
     let bar = bars.add(ProgressBar::new(estimate as u64));
     bar.set_style(
