@@ -448,8 +448,18 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         }
         _ => return None,
     };
+    let other = if first.config_sha256 == study.config_sha256 {
+        String::new()
+    } else {
+        format!(
+            " This study ran on another configuration ({}) than this one ({}): its numbers \
+             describe that one.",
+            &first.config_sha256[..first.config_sha256.len().min(12)],
+            &study.config_sha256[..study.config_sha256.len().min(12)]
+        )
+    };
     Some(format!(
-        "{test} {}{}, {what} {values}: mean of {} specimens {} {} ({}).{} [{}, config {}, \
+        "{test} {}{}, {what} {values}: mean of {} specimens {} {} ({}).{}{other} [{}, config {}, \
          commit {}]",
         first.orientation,
         if first.laminated {
@@ -627,6 +637,15 @@ mod tests {
         assert!(text.contains("-12.5%"), "{text}");
         assert!(text.contains("outside the 10% criterion"), "{text}");
         assert!(text.contains("1003 discs"), "{text}");
+        assert!(
+            text.contains("ran on another configuration (abcdef012345)"),
+            "{text}"
+        );
+        let mut same = study.clone();
+        same.config_sha256 = "abcdef0123456789".into();
+        assert!(!statement(&same, &s)
+            .unwrap()
+            .contains("another configuration"));
     }
 
     #[test]
