@@ -965,14 +965,20 @@ fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
         }
     ));
     if let (Some(ep), Some(en)) = (get("E parallel"), get("E perpendicular")) {
+        let (lab, model) = (en.target / ep.target, en.achieved / ep.achieved);
         out.push(format!(
-            "Stiffness anisotropy: the lab's perpendicular modulus is {:.2} times its parallel \
-             one; the calibrated model gives {:.2}. Smooth joints can only add compliance in \
-             series across the laminae, so with an isotropic matrix this model class has \
-             E(perpendicular) <= E(parallel): a ratio above 1 is out of its reach, and a \
-             least-squares fit splits the difference.",
-            en.target / ep.target,
-            en.achieved / ep.achieved
+            "Stiffness anisotropy: the lab's perpendicular modulus is {lab:.2} times its \
+             parallel one; the calibrated model gives {model:.2}. Smooth joints add compliance \
+             only in series across the laminae, so with an isotropic matrix the elastic \
+             (small-strain) modulus perpendicular is at most the parallel one. {}",
+            if model > 1.0 {
+                "The model's ratio above 1 must then come from the inelastic part of its \
+                 modulus, the tangent at 50% of the peak (cracking and joint slip before that \
+                 point); which of the two was not examined."
+            } else {
+                "A ratio above 1 is out of its reach, and a least-squares fit splits the \
+                 difference."
+            }
         ));
     }
     for o in ["parallel", "perpendicular"] {
