@@ -80,7 +80,8 @@ enum Command {
     },
     /// State every convergence study in the config's `report.studies_dir` as the report does:
     /// the pooled mean per value, the change with its standard error and 95% interval, and
-    /// the verdict on the pipeline's own speed and disc size.
+    /// the verdict on the pipeline's own speed and disc size (against the calibrated
+    /// configuration when the config's calibration is on).
     Studies {
         #[arg(long, default_value = "pipeline.toml")]
         config: PathBuf,
@@ -367,8 +368,19 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Studies { config } => {
-            let study = Study::load(&config)?;
+            let mut study = Study::load(&config)?;
             let sweeps = shale_dem::studies::load(&study.studies_dir)?;
+            // The report judges the studies against the configuration it reports: with a
+            // calibration, the calibrated one (as `sweep --calibrated` runs it).
+            if study
+                .raw
+                .calibration
+                .as_ref()
+                .is_some_and(|c| c.mode != "off")
+            {
+                let (file, sha) = shale_dem::calibrate::CalibratedFile::read_for(&study)?;
+                study = file.apply(&study, &sha)?;
+            }
             for s in shale_dem::studies::statements(&study, &sweeps) {
                 println!("{s}\n");
             }
