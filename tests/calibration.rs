@@ -29,10 +29,10 @@ fn small_truth() -> (RawConfig, PathBuf) {
     // spacing (7.5 mm) leaves two or three planes in a 20 mm block, too few for the joint
     // knobs to be identified on one seed.
     raw.lamination.spacing_mm = 2.5;
-    // The test checks the method on its own frozen settings, not the shipped defaults: at the
-    // shipped point-load speed of 0.0025 m/s the recovery of matrix cohesion (the knob the
-    // targets constrain least) stalled 5.3% off with the objective at 0.0029 after 12
-    // iterations.
+    // The test checks the method on its own frozen settings, not the shipped defaults: with
+    // the point load at 0.0025 m/s (tried as the default) the recovery of matrix cohesion (the
+    // knob the targets constrain least) stalled 5.3% off with the objective at 0.0029 after
+    // 12 iterations.
     raw.ucs_test.platen_speed_m_s = 0.0125;
     raw.point_load_test.speed_m_s = 0.005;
     raw.matrix.kratio = 2.5;
