@@ -844,13 +844,20 @@ impl CalibratedFile {
         Ok((f, format!("{:x}", sha2::Sha256::digest(&bytes))))
     }
 
-    /// The study with these parameters in place of the config's; its hash covers both files.
     /// The file the study's `[calibration]` names (relative to its config), and its SHA-256.
     pub fn read_for(study: &Study) -> anyhow::Result<(CalibratedFile, String)> {
         let settings = study.raw.calibration.clone().unwrap_or_default();
         CalibratedFile::read(&settings.file_path(&study.config_path))
     }
 
+    /// The study with the parameters of the file its `[calibration]` names in place of the
+    /// config's (as the pipeline's rock-level protocol runs it).
+    pub fn applied(study: &Study) -> anyhow::Result<Study> {
+        let (file, sha) = CalibratedFile::read_for(study)?;
+        file.apply(study, &sha)
+    }
+
+    /// The study with these parameters in place of the config's; its hash covers both files.
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
         let mut raw = study.raw.clone();
         raw.matrix = self.matrix.clone();

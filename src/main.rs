@@ -301,8 +301,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             use std::io::Write;
             let mut base = Study::load(&config)?;
             if calibrated {
-                let (file, sha) = shale_dem::calibrate::CalibratedFile::read_for(&base)?;
-                base = file.apply(&base, &sha)?;
+                base = shale_dem::calibrate::CalibratedFile::applied(&base)?;
             }
             let kind = match test.as_str() {
                 "ucs" => TestKind::Ucs,
@@ -378,8 +377,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 .as_ref()
                 .is_some_and(|c| c.mode != "off")
             {
-                let (file, sha) = shale_dem::calibrate::CalibratedFile::read_for(&study)?;
-                study = file.apply(&study, &sha)?;
+                study = shale_dem::calibrate::CalibratedFile::applied(&study)?;
             }
             for s in shale_dem::studies::statements(&study, &sweeps) {
                 println!("{s}\n");

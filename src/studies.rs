@@ -3,6 +3,7 @@
 //! shipped `studies/*.jsonl` and states, from their numbers, how far the pipeline's own
 //! settings are from quasi-static and from converged in the disc size.
 
+use crate::analysis::stats;
 use crate::config::Study;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -51,7 +52,7 @@ pub struct Value {
 
 impl Value {
     pub fn mean(&self) -> f64 {
-        self.peaks.iter().sum::<f64>() / self.peaks.len() as f64
+        stats::mean(&self.peaks).unwrap_or(f64::NAN)
     }
 
     fn peak_of(&self, seed: u64) -> Option<f64> {
@@ -189,13 +190,13 @@ pub fn load(dir: &Path) -> anyhow::Result<Vec<Sweep>> {
         if lines.is_empty() {
             continue;
         }
-        out.push(Sweep::new(&path.display().to_string(), lines)?);
-    }
-    for s in &mut out {
-        s.file = Path::new(&s.file)
+        // Errors name the whole path; the report names the file.
+        let mut s = Sweep::new(&path.display().to_string(), lines)?;
+        s.file = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
+        out.push(s);
     }
     Ok(out)
 }
@@ -244,10 +245,9 @@ impl Change {
     }
 }
 
+/// Sample variance (n - 1); NaN below two values, so a standard error built on it is NaN.
 fn sample_var(x: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let m = x.iter().sum::<f64>() / n;
-    x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)
+    stats::sample_sd(x).map_or(f64::NAN, |s| s * s)
 }
 
 /// The change of the mean peak from value `from` to value `to`, if the sweep has both. A
@@ -266,21 +266,11 @@ pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
             .zip(&a.peaks)
             .filter_map(|(seed, pa)| b.peak_of(*seed).map(|pb| (*pa, pb)))
             .unzip();
-        if x.is_empty() {
-            return None;
-        }
         let n = x.len();
-        let (ma, mb) = (
-            x.iter().sum::<f64>() / n as f64,
-            y.iter().sum::<f64>() / n as f64,
-        );
+        let (ma, mb) = (stats::mean(&x).ok()?, stats::mean(&y).ok()?);
         let r = mb / ma;
-        let se = if n >= 2 {
-            let d: Vec<f64> = x.iter().zip(&y).map(|(a, b)| b - r * a).collect();
-            (sample_var(&d) / n as f64).sqrt() / ma
-        } else {
-            f64::NAN
-        };
+        let d: Vec<f64> = x.iter().zip(&y).map(|(a, b)| b - r * a).collect();
+        let se = (sample_var(&d) / n as f64).sqrt() / ma;
         Some(Change {
             relative: r - 1.0,
             se,
@@ -292,13 +282,10 @@ pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
         let (na, nb) = (a.peaks.len(), b.peaks.len());
         let (ma, mb) = (a.mean(), b.mean());
         let r = mb / ma;
-        let se = if na >= 2 && nb >= 2 {
-            r * (sample_var(&a.peaks) / (na as f64 * ma * ma)
+        let se = r
+            * (sample_var(&a.peaks) / (na as f64 * ma * ma)
                 + sample_var(&b.peaks) / (nb as f64 * mb * mb))
-                .sqrt()
-        } else {
-            f64::NAN
-        };
+                .sqrt();
         Some(Change {
             relative: r - 1.0,
             se,
@@ -570,10 +557,17 @@ mod tests {
         ])
         .unwrap();
         let c = change(&s, v, 0.5 * v).unwrap();
-        let Verdict::Unresolved { needed: Some(n) } = verdict(&c, RATE_TOLERANCE) else {
-            panic!("{c:?}");
-        };
-        assert!(n > 12, "{n}");
+        // By hand: change +0.19%, standard error 3.05%; the smallest N with
+        // t(N - 1) * 3.05% * sqrt(12 / N) below 3% - 0.19% is 58.
+        assert!(
+            (c.relative - 0.00193).abs() < 1e-5 && (c.se - 0.030548).abs() < 1e-5,
+            "{c:?}"
+        );
+        assert_eq!(
+            verdict(&c, RATE_TOLERANCE),
+            Verdict::Unresolved { needed: Some(58) },
+            "{c:?}"
+        );
         assert!(statement(&study, &s).unwrap().contains("cannot tell"));
         // Without the pipeline's speed in the sweep there is no verdict.
         let s = sweep(vec![line("speed", 3.0 * v, &SEEDS, &BASE)]).unwrap();
