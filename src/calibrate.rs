@@ -327,6 +327,12 @@ pub struct Problem {
     pub targets: Targets,
     pub tolerance: f64,
     pub max_iterations: usize,
+    /// The knob values of the config itself (the paper's Tables 5-6 as shipped), which the
+    /// report shows next to the calibrated ones whatever the start point was.
+    pub config_values: Vec<f64>,
+    /// A previous calibration the search starts from (`calibrate --start`): its path and
+    /// SHA-256. `None`: it starts from the config's values.
+    pub start: Option<(PathBuf, String)>,
 }
 
 /// The seeds of the calibration specimens, derived from the master seed only.
@@ -383,16 +389,56 @@ impl Problem {
         if let Some(k) = c.matrix_kratio {
             base.matrix.kratio = k;
         }
+        let knobs = c.knobs();
+        let config_values = knobs.iter().map(|k| k.get(&base)).collect();
         Ok(Problem {
             base,
             config_path: study.config_path.clone(),
-            knobs: c.knobs(),
+            config_values,
+            start: None,
+            knobs,
             seeds: calibration_seeds(study.seed, c.seeds),
             point_load_seeds: calibration_seeds(study.seed, c.point_load_seeds.unwrap_or(c.seeds)),
             targets: Targets::from_lab(lab)?,
             tolerance: c.tolerance,
             max_iterations: c.max_iterations,
         })
+    }
+
+    /// Starts the search from the knob values of a previous calibration instead of the
+    /// config's (a warm start after a change of protocol: the similarity steps and the first
+    /// iterations from Tables 5-6 are not repeated). Only the knobs move; every other
+    /// parameter stays the config's. Fails if the file's contact models are not the config's.
+    pub fn start_from(
+        &mut self,
+        file: &CalibratedFile,
+        path: &Path,
+        sha: &str,
+    ) -> anyhow::Result<()> {
+        if file.matrix.model != self.base.matrix.model {
+            bail!(
+                "calibration start {}: its matrix model is {:?}, the config's {:?}",
+                path.display(),
+                file.matrix.model,
+                self.base.matrix.model
+            );
+        }
+        let mut from = self.base.clone();
+        from.matrix = file.matrix.clone();
+        from.lamination = file.lamination.clone();
+        for k in &self.knobs {
+            let v = k.get(&from);
+            if !(v.is_finite() && v > 0.0) {
+                bail!(
+                    "calibration start {}: {} = {v} (a knob must be positive)",
+                    path.display(),
+                    k.name()
+                );
+            }
+            k.set(&mut self.base, v);
+        }
+        self.start = Some((path.to_path_buf(), sha.to_string()));
+        Ok(())
     }
 
     fn raw_at(&self, values: &[f64]) -> RawConfig {
@@ -722,7 +768,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
         .map(|(k, knob)| CalibratedParameter {
             name: knob.name().to_string(),
             unit: knob.unit().to_string(),
-            initial: out.initial.values[k],
+            initial: problem.config_values[k],
             calibrated: out.best.values[k],
             lower: None,
             upper: None,
@@ -749,15 +795,26 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
              similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
-             Broyden updates. Each evaluation runs the UCS test in both orientations on the same \
-             {} specimens and the point load on the same {} blocks (common random numbers). {} \
-             simulations, {:.0} s on this machine; stopped: {}. {}",
+             Broyden updates. {}Each evaluation runs the UCS test in both orientations on the \
+             same {} specimens and the point load on the same {} blocks (common random \
+             numbers). {} simulations, {:.0} s on this machine; stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()
                 .map(|k| k.name())
                 .collect::<Vec<_>>()
                 .join(", "),
+            match &problem.start {
+                Some((path, sha)) => format!(
+                    "Started from the previous calibration {} (SHA-256 {}), not from the \
+                     config's values (the Initial column). ",
+                    path.file_name()
+                        .unwrap_or(path.as_os_str())
+                        .to_string_lossy(),
+                    &sha[..sha.len().min(12)]
+                ),
+                None => String::new(),
+            },
             problem.seeds.len(),
             problem.point_load_seeds.len(),
             out.simulations,
@@ -788,6 +845,9 @@ pub struct FileProvenance {
     pub code_version: String,
     pub simulations: usize,
     pub wall_s: f64,
+    /// SHA-256 of the previous calibration the search started from (`calibrate --start`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_sha256: Option<String>,
 }
 
 /// The file `calibrate` writes and the pipeline reads: the calibrated `[matrix]` and
@@ -812,6 +872,7 @@ impl CalibratedFile {
                 code_version: crate::simulate::CODE_VERSION.to_string(),
                 simulations: out.simulations,
                 wall_s: out.wall_s,
+                start_sha256: problem.start.as_ref().map(|(_, sha)| sha.clone()),
             },
             matrix: raw.matrix,
             lamination: raw.lamination,
@@ -876,8 +937,13 @@ pub fn run(
     study: &Study,
     lab: &LabData,
     bars: &indicatif::MultiProgress,
+    start: Option<&Path>,
 ) -> anyhow::Result<CalibratedFile> {
-    let problem = Problem::new(study, lab)?;
+    let mut problem = Problem::new(study, lab)?;
+    if let Some(path) = start {
+        let (file, sha) = CalibratedFile::read(path)?;
+        problem.start_from(&file, path, &sha)?;
+    }
     let per_eval = 2 * (problem.seeds.len() + problem.point_load_seeds.len());
     let estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
     let bar = bars.add(ProgressBar::new(estimate as u64));
@@ -901,4 +967,69 @@ pub fn run(
     let c = study.raw.calibration.clone().unwrap_or_default();
     file.write(&c.file_path(&study.config_path))?;
     Ok(file)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem() -> (Study, Problem) {
+        let study = Study::load(Path::new("pipeline.toml")).expect("shipped config loads");
+        let lab = LabData::load(&study.lab_dir).expect("shipped lab data loads");
+        let problem = Problem::new(&study, &lab).expect("shipped calibration settings");
+        (study, problem)
+    }
+
+    #[test]
+    fn a_warm_start_moves_only_the_knobs_to_the_previous_calibration() {
+        let (study, mut problem) = problem();
+        let path = Path::new("calibrated.toml");
+        let (file, sha) = CalibratedFile::read(path).expect("shipped calibration reads");
+        let before = problem.base.clone();
+        problem.start_from(&file, path, &sha).unwrap();
+        let values: Vec<f64> = problem.knobs.iter().map(|k| k.get(&problem.base)).collect();
+        assert_eq!(values[0], file.matrix.emod_gpa);
+        assert_eq!(values[1], file.lamination.kn_gpa_per_m);
+        assert_eq!(values[3], file.matrix.cohesion_mpa);
+        assert_eq!(values[5], file.lamination.cohesion_mpa);
+        // Not a knob: stays the config's.
+        assert_eq!(problem.base.matrix.friction, before.matrix.friction);
+        assert_eq!(
+            problem.base.lamination.spacing_mm,
+            before.lamination.spacing_mm
+        );
+        // The joint shear stiffness moves with kn at the config's ratio.
+        let ratio = before.lamination.ks_gpa_per_m / before.lamination.kn_gpa_per_m;
+        let moved = problem.base.lamination.ks_gpa_per_m / problem.base.lamination.kn_gpa_per_m;
+        assert!((moved / ratio - 1.0).abs() < 1e-12);
+        // The report's Initial column stays the config's (the paper's Tables 5-6).
+        assert_eq!(problem.config_values[0], study.raw.matrix.emod_gpa);
+        assert_eq!(
+            problem.start.as_ref().map(|s| s.1.as_str()),
+            Some(sha.as_str())
+        );
+    }
+
+    #[test]
+    fn a_warm_start_from_another_matrix_model_is_refused() {
+        let (_, mut problem) = problem();
+        let path = Path::new("calibrated.toml");
+        let (mut file, sha) = CalibratedFile::read(path).unwrap();
+        file.matrix.model = "parallel_bond".into();
+        let err = problem
+            .start_from(&file, path, &sha)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("calibrated.toml") && err.contains("parallel_bond"),
+            "{err}"
+        );
+        file.matrix.model = problem.base.matrix.model.clone();
+        file.matrix.tensile_mpa = 0.0;
+        let err = problem
+            .start_from(&file, path, &sha)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("matrix.tensile_mpa"), "{err}");
+    }
 }

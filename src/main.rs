@@ -36,6 +36,10 @@ enum Command {
     Calibrate {
         #[arg(long, default_value = "pipeline.toml")]
         config: PathBuf,
+        /// Start from the knob values of this previous calibration (a calibrated.toml) instead
+        /// of the config's: a warm start after a change of test protocol.
+        #[arg(long)]
+        start: Option<PathBuf>,
     },
     /// Exit 0 if the R2 in a summary.json is at least `min_r2`, 1 if not.
     Check {
@@ -195,11 +199,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Calibrate { config } => {
+        Command::Calibrate { config, start } => {
             let study = Study::load(&config)?;
             let lab = shale_dem::data::LabData::load(&study.lab_dir)?;
             let bars = indicatif::MultiProgress::new();
-            let file = shale_dem::calibrate::run(&study, &lab, &bars)?;
+            let file = shale_dem::calibrate::run(&study, &lab, &bars, start.as_deref())?;
             for p in &file.record.parameters {
                 println!(
                     "{:<26} {:>12.5} -> {:>12.5} {}",

@@ -360,7 +360,7 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
         "off" => None,
         "run" | "file" => {
             if settings.mode == "run" {
-                crate::calibrate::run(study, &lab, bars)?;
+                crate::calibrate::run(study, &lab, bars, None)?;
             }
             Some(crate::calibrate::CalibratedFile::read_for(study)?)
         }
@@ -1030,10 +1030,11 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
         format!(
             "Resolution: a lamina ({spacing_mm:.1} mm, an effective weak-plane spacing; the thin \
              sections show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
-             {rmin_mm:.2} mm). At 4 or more the resolution study (README) found the mean \
-             parallel UCS within 3% of its value at double the disc count (the perpendicular \
-             one: the convergence studies above); below that the parallel strength depends \
-             on the disc size."
+             {rmin_mm:.2} mm). Below about 4 the parallel strength is a property of the \
+             discretisation (README: with 1.3 discs across it roughly doubled per doubling of \
+             the disc count); at 4 an earlier calibration moved +1.4% (4 specimens). What \
+             the shipped configuration's disc size does to both orientations is measured in \
+             the convergence studies above."
         )
     }]
 }
