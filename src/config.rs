@@ -191,6 +191,12 @@ pub struct RawPointLoad {
     pub equilibrium_ratio: Option<f64>,
     #[serde(default = "default_relax")]
     pub max_relax_steps: u64,
+    /// ISRM: a test whose fracture does not run through both loading points is invalid, and
+    /// the lab discards it and tests another lump. A simulated test that ends invalid is
+    /// repeated on another packing (a seed derived from its own), at most this many times;
+    /// the rejected attempts are recorded with the result. 0: every test is kept as it ends.
+    #[serde(default)]
+    pub invalid_retests: u32,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

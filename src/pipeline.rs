@@ -164,6 +164,9 @@ fn job_study(study: &Study, job: &TwinJob) -> anyhow::Result<Study> {
         Some(s) => {
             let mut raw = study.raw.clone();
             adjust(&mut raw, job.test, s);
+            // An adjusted twin reruns its specimen (the packing its unadjusted twin kept), so
+            // an invalid result is reported, not retested on another packing.
+            raw.point_load_test.invalid_retests = 0;
             Ok(Study::from_raw(
                 raw,
                 &study.config_path,
@@ -270,6 +273,8 @@ pub fn fit_jobs(lab: &LabData, twins: &[Twin]) -> Vec<TwinJob> {
             let (l, s) = lab_and_sim(lab, t)?;
             (s > 0.0).then(|| TwinJob {
                 scale: Some(t.job.scale.unwrap_or(1.0) * l / s),
+                // The packing the twin kept (a retest's when its first one was invalid).
+                seed: t.outcome.provenance.seed,
                 ..t.job.clone()
             })
         })
@@ -660,11 +665,44 @@ pub fn discrepancy(
         .iter()
         .filter(|t| t.outcome.point_load.as_ref().is_some_and(|p| !p.valid))
         .count();
+    let retests = study.raw.point_load_test.invalid_retests;
+    let retested: Vec<&Twin> = twins
+        .iter()
+        .filter(|t| !t.outcome.rejected.is_empty())
+        .collect();
+    if !retested.is_empty() {
+        let forces: Vec<String> = retested
+            .iter()
+            .map(|t| {
+                let kn: Vec<String> = t
+                    .outcome
+                    .rejected
+                    .iter()
+                    .map(|r| format!("{:.3}", r.peak_force / 1e3))
+                    .collect();
+                format!("{} {} kN", t.job.sample_id, kn.join(", "))
+            })
+            .collect();
+        out.push(format!(
+            "{} of {} simulated point-load tests ended invalid by ISRM (the fracture did not run \
+             through both loading points) and were repeated on another packing, as a lab \
+             discards an invalid test and tests another lump (at most {retests} retests); the \
+             discarded attempts' forces: {}.",
+            retested.len(),
+            input.point_load.len(),
+            forces.join("; ")
+        ));
+    }
     if invalid > 0 {
         out.push(format!(
             "{invalid} of {} simulated point-load tests are not valid by ISRM (the fracture does \
-             not run through both loading points); they are reported, not dropped.",
-            input.point_load.len()
+             not run through both loading points){}; they are reported, not dropped.",
+            input.point_load.len(),
+            if retests > 0 {
+                format!(" after {retests} retests")
+            } else {
+                String::new()
+            }
         ));
     }
     out

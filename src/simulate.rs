@@ -65,10 +65,75 @@ pub struct Outcome {
     pub point_load: Option<PointLoadResult>,
     pub density_scale: f64,
     pub wall_s: f64,
+    /// Point-load tests that ended invalid (ISRM) and were repeated on another packing, in
+    /// order; the result above is the first valid attempt's (or the last one's, still invalid,
+    /// when every retest was). `provenance.seed` is the seed of the attempt kept.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<RejectedTest>,
 }
 
-/// Runs one test. `progress` receives the completed fraction of the loading stage.
+/// A point-load attempt discarded as invalid (its fracture did not run through both loading
+/// points), as a lab discards one and tests another lump.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RejectedTest {
+    pub seed: u64,
+    /// Its peak force (N) and what ended it.
+    pub peak_force: f64,
+    pub large_fragments: usize,
+    pub stopped_by: String,
+}
+
+/// The packing seed of the `attempt`-th retest (1, 2, ...) of a test of seed `seed`.
+pub fn retest_seed(seed: u64, attempt: u32) -> u64 {
+    crate::pipeline::mix(seed ^ (0x1537_0000_0000 + attempt as u64))
+}
+
+/// Runs one test. `progress` receives the completed fraction of the loading stage (of each
+/// attempt). A point-load test that ends invalid is repeated on other packings up to
+/// `point_load_test.invalid_retests` times ([`Outcome::rejected`]).
 pub fn simulate(
+    study: &Study,
+    test: TestKind,
+    angle_deg: f64,
+    laminated: bool,
+    seed: u64,
+    mut progress: impl FnMut(f64),
+) -> anyhow::Result<(Outcome, World)> {
+    let t0 = Instant::now();
+    let retests = match test {
+        TestKind::PointLoad => study.raw.point_load_test.invalid_retests,
+        TestKind::Ucs => 0,
+    };
+    let mut rejected = Vec::new();
+    let mut attempt_seed = seed;
+    for attempt in 0.. {
+        let (mut o, w) = simulate_once(
+            study,
+            test,
+            angle_deg,
+            laminated,
+            attempt_seed,
+            &mut progress,
+        )?;
+        let valid = o.point_load.as_ref().is_none_or(|p| p.valid);
+        if valid || attempt >= retests {
+            o.rejected = rejected;
+            o.wall_s = t0.elapsed().as_secs_f64();
+            return Ok((o, w));
+        }
+        let p = o.point_load.expect("point-load outcome checked above");
+        rejected.push(RejectedTest {
+            seed: attempt_seed,
+            peak_force: p.peak_force,
+            large_fragments: p.large_fragments,
+            stopped_by: p.stopped_by,
+        });
+        attempt_seed = retest_seed(seed, attempt + 1);
+    }
+    unreachable!("the loop returns at attempt {retests} at the latest")
+}
+
+fn simulate_once(
     study: &Study,
     test: TestKind,
     angle_deg: f64,
@@ -102,6 +167,7 @@ pub fn simulate(
             point_load,
             density_scale: study.sim.density_scale,
             wall_s: t0.elapsed().as_secs_f64(),
+            rejected: Vec::new(),
         },
         w,
     ))

@@ -420,3 +420,55 @@ fn held_below_its_peak_a_laminated_specimen_comes_to_rest_between_rough_platens_
         "frictionless platens: widening {widening:.3e} m, kinetic energy {ke:.2e}: at rest?"
     );
 }
+
+/// ISRM: a point-load test whose fracture does not run through both loading points is
+/// discarded and another lump tested. With `invalid_retests` the simulation does the same on
+/// other packings: an invalid first attempt is recorded (its seed and force) and the kept
+/// attempt is the first valid one, reproducible from the seed it records.
+#[test]
+fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
+    use shale_dem::simulate::{retest_seed, simulate, TestKind};
+    // The shipped calibration's rock on 25 mm blocks loaded across the laminae: about a
+    // third of them end invalid (they crush under the tips before a fracture runs through).
+    let base = rock_study(
+        "retest",
+        [17.885, 0.3998, 42.165],
+        [2284.16, 783.467, 0.04538, 4.7997],
+    );
+    let small = |retests: u32| {
+        edited(&base, |raw| {
+            raw.specimen.pl_width_mm = 25.0;
+            raw.specimen.pl_height_mm = 25.0;
+            raw.point_load_test.invalid_retests = retests;
+        })
+    };
+    let (once, thrice) = (small(0), small(3));
+    let first_invalid = (1..=8u64)
+        .map(|seed| {
+            let (o, _) = simulate(&once, TestKind::PointLoad, 90.0, true, seed, |_| {}).unwrap();
+            (seed, o)
+        })
+        .find(|(_, o)| !o.point_load.as_ref().unwrap().valid);
+    let (seed, invalid) = first_invalid.expect("an invalid block among 8 perpendicular ones");
+    assert!(invalid.rejected.is_empty(), "no retests when they are off");
+    let (o, _) = simulate(&thrice, TestKind::PointLoad, 90.0, true, seed, |_| {}).unwrap();
+    assert!(!o.rejected.is_empty());
+    assert_eq!(o.rejected[0].seed, seed);
+    assert_eq!(
+        o.rejected[0].peak_force,
+        invalid.point_load.as_ref().unwrap().peak_force
+    );
+    let kept = o.point_load.as_ref().unwrap();
+    assert!(kept.valid || o.rejected.len() == 3, "{:?}", o.rejected);
+    for (k, r) in o.rejected.iter().enumerate().skip(1) {
+        assert_eq!(r.seed, retest_seed(seed, k as u32));
+    }
+    let kept_seed = retest_seed(seed, o.rejected.len() as u32);
+    assert_eq!(o.provenance.seed, kept_seed);
+    // The kept attempt is the plain test of the packing it records.
+    let (again, _) = simulate(&once, TestKind::PointLoad, 90.0, true, kept_seed, |_| {}).unwrap();
+    assert_eq!(
+        again.point_load.unwrap().peak_force.to_bits(),
+        kept.peak_force.to_bits()
+    );
+}
