@@ -67,6 +67,8 @@ fn calibration_recovers_the_parameters_behind_synthetic_targets() {
         targets: Targets { values: [1.0; 6] },
         tolerance: 0.01,
         max_iterations: 12,
+        config_values: true_values.clone(),
+        start: None,
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
