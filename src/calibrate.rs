@@ -443,6 +443,11 @@ impl Problem {
 
     fn raw_at(&self, values: &[f64]) -> RawConfig {
         let mut raw = self.base.clone();
+        // Every calibration block is kept, valid or not: the ISRM retest replaces an invalid
+        // block by another packing, so the objective would jump wherever a knob step flips one
+        // block's validity, and the finite-difference Jacobian would be taken across the jump
+        // (tests/calibration.rs stalled 28% off the matrix modulus with retests on).
+        raw.point_load_test.invalid_retests = 0;
         for (k, v) in self.knobs.iter().zip(values) {
             k.set(&mut raw, *v);
         }
@@ -797,7 +802,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
              Broyden updates. {}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
-             numbers). {} simulations, {:.0} s on this machine; stopped: {}. {}",
+             numbers; every block kept, valid or not, without the ISRM retest). {} simulations, {:.0} s on this machine; stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()

@@ -35,6 +35,9 @@ fn small_truth() -> (RawConfig, PathBuf) {
     // 12 iterations.
     raw.ucs_test.platen_speed_m_s = 0.0125;
     raw.point_load_test.speed_m_s = 0.005;
+    // The shipped config retests invalid point-load blocks (`invalid_retests = 4`); the
+    // calibration switches that off itself (Problem::raw_at), which this test relies on: with
+    // retests the recovery stalled with the matrix modulus 28% off (38.5 against 30 GPa).
     raw.matrix.kratio = 2.5;
     raw.matrix.emod_gpa = 30.0;
     raw.matrix.tensile_mpa = 12.0;
