@@ -1,4 +1,8 @@
-//! Records the git commit the binary was built from (provenance of every output).
+//! Records the git commit the binary was built from (provenance of every output) and the
+//! content hash of its sources (the key of every results cache: src/code_hash.rs).
+
+#[path = "src/code_hash.rs"]
+mod code_hash;
 
 fn main() {
     let commit = std::process::Command::new("git")
@@ -22,6 +26,10 @@ fn main() {
         .ok()
         .map(|o| !o.stdout.is_empty())
         .unwrap_or(false);
+    let root =
+        std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
+    let hash = code_hash::hash(&root, &code_hash::ROOTS).expect("the sources are readable");
+    println!("cargo:rustc-env=SHALE_DEM_CODE_HASH={hash}");
     println!(
         "cargo:rustc-env=SHALE_DEM_GIT_COMMIT={}{}",
         commit,
@@ -36,6 +44,7 @@ fn main() {
         ".git/logs/HEAD",
         "src",
         "Cargo.toml",
+        "Cargo.lock",
         "build.rs",
     ] {
         println!("cargo:rerun-if-changed={path}");

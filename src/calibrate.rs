@@ -509,7 +509,7 @@ impl Problem {
                 let text = format!(
                     "{}|{test:?}|{angle}|{seed}|{}",
                     raws[p],
-                    crate::simulate::GIT_COMMIT
+                    crate::simulate::CODE_HASH
                 );
                 format!("{:x}", sha2::Sha256::digest(text.as_bytes()))
             };

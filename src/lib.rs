@@ -6,6 +6,7 @@
 pub mod analysis;
 pub mod bench;
 pub mod calibrate;
+pub mod code_hash;
 pub mod config;
 pub mod data;
 pub mod dem;

@@ -9,7 +9,7 @@
 use crate::analysis::audit::{audit, Finding};
 use crate::config::Study;
 use crate::data::{LabData, Orientation};
-use crate::simulate::{simulate, write_atomic, Outcome, TestKind, GIT_COMMIT};
+use crate::simulate::{simulate, write_atomic, Outcome, TestKind, CODE_HASH, GIT_COMMIT};
 use anyhow::Context;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -123,12 +123,12 @@ pub fn plan(study: &Study, lab: &LabData) -> Vec<TwinJob> {
     jobs
 }
 
-/// Where finished twins of this study and code version are kept.
+/// Where finished twins of this study and code (its content hash) are kept.
 pub fn twin_dir(study: &Study) -> PathBuf {
     study
         .cache_dir
         .join("twins")
-        .join(format!("{}-{}", &study.config_sha256[..12], GIT_COMMIT))
+        .join(format!("{}-{}", &study.config_sha256[..12], CODE_HASH))
 }
 
 fn twin_file(study: &Study, job: &TwinJob) -> PathBuf {

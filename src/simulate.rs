@@ -11,6 +11,9 @@ use std::time::Instant;
 
 /// The code version every output records.
 pub const GIT_COMMIT: &str = env!("SHALE_DEM_GIT_COMMIT");
+/// The content hash of the sources the binary was built from ([`crate::code_hash`]): the key of
+/// the caches of finished simulations, so a commit that changes no code keeps them valid.
+pub const CODE_HASH: &str = env!("SHALE_DEM_CODE_HASH");
 pub const CODE_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -198,14 +201,22 @@ pub fn write_outcome(o: &Outcome, dir: &Path) -> anyhow::Result<()> {
 }
 
 /// Writes a file so that a reader sees either the old or the new content, never a part.
+/// Concurrent writers of one path (two threads packing the same specimen for two
+/// orientations) each write their own temporary file, so every rename succeeds and the last
+/// one wins; with one temporary name per process, the second rename found its file already
+/// moved (ENOENT) and failed a calibration.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = path.with_extension(format!(
-        "{}.tmp{}",
+        "{}.tmp{}-{n}",
         path.extension().and_then(|e| e.to_str()).unwrap_or(""),
         std::process::id()
     ));
     std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
 }
 
 /// The failure picture of a finished test (SVG text): discs, lamination traces, cracks by
@@ -233,4 +244,37 @@ pub fn picture(study: &Study, world: &World, o: &Outcome) -> String {
         ..Default::default()
     };
     crate::io::svg::failure_picture(world, &opts)
+}
+
+#[cfg(test)]
+mod write_tests {
+    use super::write_atomic;
+
+    #[test]
+    fn concurrent_writers_of_one_path_all_succeed_and_one_whole_content_remains() {
+        let dir = std::env::temp_dir().join(format!("shale-dem-write-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("same.json");
+        std::thread::scope(|s| {
+            for t in 0..8u8 {
+                let path = &path;
+                s.spawn(move || {
+                    let text = vec![b'a' + t; 100_000];
+                    for _ in 0..25 {
+                        write_atomic(path, &text).expect("every concurrent write succeeds");
+                    }
+                });
+            }
+        });
+        let got = std::fs::read(&path).unwrap();
+        assert_eq!(got.len(), 100_000);
+        assert!(
+            got.iter().all(|b| *b == got[0]),
+            "one writer's whole content"
+        );
+        // No temporary file is left behind.
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert_eq!(left.len(), 1, "{left:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
