@@ -802,7 +802,8 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
              Broyden updates. {}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
-             numbers; every block kept, valid or not, without the ISRM retest). {} simulations, {:.0} s on this machine; stopped: {}. {}",
+             numbers; every block kept, valid or not, without the ISRM retest). {} \
+             simulations, {:.0} s on this machine; stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()
