@@ -335,6 +335,21 @@ pub struct Problem {
     pub start: Option<(PathBuf, String)>,
 }
 
+/// Ends every calibration point-load simulation once its failure force is settled, so that
+/// the calibration does not pay for the post-failure closure the report's tests draw. The
+/// failure force is frozen at the first recorded point where the block has failed through
+/// ([`crate::lab`]'s `drive`), so stopping at the next point (`post_peak_margin = 0`, shipped
+/// 0.25) reads the same force by construction; a block that never fails through still stops
+/// at `post_peak_closure_mm` past its peak.
+///
+/// The UCS test keeps its full stop: stopping it past the peak once below 80% of it (instead
+/// of `ucs_test.stop_drop`, 60% shipped) was tried, and the perpendicular specimen of the
+/// synthetic calibration test (20 x 40 mm) fell below 80% after a first peak of 23.24 MPa and
+/// then carried 25.16 MPa, its UCS: the peak is known only once the specimen has failed.
+pub fn stop_point_load_at_failure(raw: &mut RawConfig) {
+    raw.point_load_test.post_peak_margin = 0.0;
+}
+
 /// The seeds of the calibration specimens, derived from the master seed only.
 pub fn calibration_seeds(master: u64, n: usize) -> Vec<u64> {
     (0..n as u64)
@@ -448,6 +463,7 @@ impl Problem {
         // block's validity, and the finite-difference Jacobian would be taken across the jump
         // (tests/calibration.rs stalled 28% off the matrix modulus with retests on).
         raw.point_load_test.invalid_retests = 0;
+        stop_point_load_at_failure(&mut raw);
         for (k, v) in self.knobs.iter().zip(values) {
             k.set(&mut raw, *v);
         }
@@ -802,8 +818,8 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
              Broyden updates. {}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
-             numbers; every block kept, valid or not, without the ISRM retest). {} \
-             simulations, {:.0} s on this machine; stopped: {}. {}",
+             numbers; every block kept, valid or not, without the ISRM retest, and stopped \
+             at its through-going failure). {} simulations, {:.0} s on this machine; stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()

@@ -472,3 +472,57 @@ fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
         kept.peak_force.to_bits()
     );
 }
+
+/// A calibration point-load test ends at the first recorded point past its through-going
+/// failure (`calibrate::stop_point_load_at_failure`): it reads the same failure force, to the
+/// bit, as the full test, in fewer steps. The shipped calibration's rock on 25 mm blocks, in
+/// both orientations (blocks that fail through and blocks that do not).
+#[test]
+fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_force() {
+    use shale_dem::calibrate::stop_point_load_at_failure;
+    use shale_dem::simulate::{simulate, TestKind};
+    let full = edited(
+        &rock_study(
+            "failure-stop",
+            [17.885, 0.3998, 42.165],
+            [2284.16, 783.467, 0.04538, 4.7997],
+        ),
+        |raw| {
+            raw.specimen.pl_width_mm = 25.0;
+            raw.specimen.pl_height_mm = 25.0;
+            raw.point_load_test.invalid_retests = 0;
+        },
+    );
+    let early = edited(&full, stop_point_load_at_failure);
+    let (mut saved, mut split, mut whole) = (0u64, 0, 0);
+    for angle in [0.0, 90.0] {
+        for seed in 1..=3 {
+            let run = |s: &Study| {
+                simulate(s, TestKind::PointLoad, angle, true, seed, |_| {})
+                    .unwrap()
+                    .0
+                    .point_load
+                    .unwrap()
+            };
+            let (a, b) = (run(&full), run(&early));
+            assert_eq!(
+                a.peak_force.to_bits(),
+                b.peak_force.to_bits(),
+                "point load at {angle} deg, seed {seed}: {} N full, {} N stopped at failure",
+                a.peak_force,
+                b.peak_force
+            );
+            assert_eq!(a.failure_closure, b.failure_closure);
+            assert!(b.steps <= a.steps);
+            saved += a.steps - b.steps;
+            match a.failure_closure {
+                Some(_) => split += 1,
+                None => whole += 1,
+            }
+        }
+    }
+    assert!(
+        saved > 0 && split > 0,
+        "steps saved {saved}; {split} failed through, {whole} not"
+    );
+}
