@@ -526,3 +526,39 @@ fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_for
         "steps saved {saved}; {split} failed through, {whole} not"
     );
 }
+
+/// The UCS stop (past the peak, below `stop_drop` = 60% of it) ends no test before its peak,
+/// on a specimen that carries more after a dip: the perpendicular specimen of
+/// tests/calibration.rs (stiff rock, 20 x 40 mm, laminae 2.5 mm apart) falls below 80% of a
+/// first peak (23.2 MPa) and then rises to 25.2 MPa. Stopped at 60% it reads the same UCS as
+/// run on to 30%; stopped at 80% it reads the first peak.
+#[test]
+fn the_ucs_stop_ends_no_test_before_its_peak() {
+    let s = edited(
+        &rock_study("ucs-stop", [30.0, 12.0, 20.0], [3000.0, 1000.0, 3.0, 8.0]),
+        |raw| raw.lamination.spacing_mm = 2.5,
+    );
+    assert_eq!(s.ucs.stop_drop, 0.6, "the shipped stop");
+    let seed = shale_dem::calibrate::calibration_seeds(7, 1)[0];
+    let (w, _) = build(&s, [0.020, 0.040], 90.0, true, seed, true).unwrap();
+    let at = |stop_drop: f64| {
+        let mut p = s.ucs;
+        p.stop_drop = stop_drop;
+        run_ucs(w.clone(), &p, |_| {}).unwrap().0
+    };
+    let (shipped, deep, early) = (at(0.6), at(0.3), at(0.8));
+    assert_eq!(
+        shipped.ucs.to_bits(),
+        deep.ucs.to_bits(),
+        "UCS {} MPa at the 60% stop, {} MPa run on to 30%",
+        shipped.ucs / 1e6,
+        deep.ucs / 1e6
+    );
+    assert!(deep.steps >= shipped.steps);
+    assert!(
+        early.ucs < 0.95 * shipped.ucs,
+        "the 80% stop should end this test at its first peak: {} against {} MPa",
+        early.ucs / 1e6,
+        shipped.ucs / 1e6
+    );
+}
