@@ -345,7 +345,8 @@ pub struct Problem {
 /// The UCS test keeps its full stop: stopping it past the peak once below 80% of it (instead
 /// of `ucs_test.stop_drop`, 60% shipped) was tried, and the perpendicular specimen of the
 /// synthetic calibration test (20 x 40 mm) fell below 80% after a first peak of 23.24 MPa and
-/// then carried 25.16 MPa, its UCS: the peak is known only once the specimen has failed.
+/// then carried 25.16 MPa, its UCS: the peak is known only once the specimen has failed
+/// (`tests/lab`: `the_ucs_stop_ends_no_test_before_its_peak`).
 pub fn stop_point_load_at_failure(raw: &mut RawConfig) {
     raw.point_load_test.post_peak_margin = 0.0;
 }
@@ -819,7 +820,8 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              Broyden updates. {}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
              numbers; every block kept, valid or not, without the ISRM retest, and stopped \
-             at its through-going failure). {} simulations, {:.0} s on this machine; stopped: {}. {}",
+             at its through-going failure). {} simulations, {:.0} s on this machine; \
+             stopped: {}. {}",
             out.knobs.len(),
             out.knobs
                 .iter()

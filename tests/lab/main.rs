@@ -476,7 +476,7 @@ fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
 /// A calibration point-load test ends at the first recorded point past its through-going
 /// failure (`calibrate::stop_point_load_at_failure`): it reads the same failure force, to the
 /// bit, as the full test, in fewer steps. The shipped calibration's rock on 25 mm blocks, in
-/// both orientations (blocks that fail through and blocks that do not).
+/// both orientations.
 #[test]
 fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_force() {
     use shale_dem::calibrate::stop_point_load_at_failure;
