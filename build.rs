@@ -38,15 +38,10 @@ fn main() {
     // Rerun on every commit or checkout (the reflog grows) and on every edit of what the
     // binary is built from: with only HEAD and the index watched, a build after an unstaged
     // edit kept the last clean commit and no "-dirty".
-    for path in [
-        ".git/HEAD",
-        ".git/index",
-        ".git/logs/HEAD",
-        "src",
-        "Cargo.toml",
-        "Cargo.lock",
-        "build.rs",
-    ] {
+    for path in [".git/HEAD", ".git/index", ".git/logs/HEAD"]
+        .iter()
+        .chain(&code_hash::ROOTS)
+    {
         println!("cargo:rerun-if-changed={path}");
     }
 }

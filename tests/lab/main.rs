@@ -299,6 +299,15 @@ fn rock_study(name: &str, matrix: [f64; 3], joints: [f64; 4]) -> Study {
     })
 }
 
+/// The shipped study with the shipped calibration's rock (calibrated.toml, rounded).
+fn shipped_rock(name: &str) -> Study {
+    rock_study(
+        name,
+        [17.885, 0.3998, 42.165],
+        [2284.16, 783.467, 0.04538, 4.7997],
+    )
+}
+
 /// The shipped study with a stiff, strong rock of the lab's order (E about 10-15 GPa, UCS
 /// about 10-25 MPa), as in the calibration test.
 fn stiff_study(name: &str) -> Study {
@@ -430,11 +439,7 @@ fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
     use shale_dem::simulate::{retest_seed, simulate, TestKind};
     // The shipped calibration's rock on 25 mm blocks loaded across the laminae: about a
     // third of them end invalid (they crush under the tips before a fracture runs through).
-    let base = rock_study(
-        "retest",
-        [17.885, 0.3998, 42.165],
-        [2284.16, 783.467, 0.04538, 4.7997],
-    );
+    let base = shipped_rock("retest");
     let small = |retests: u32| {
         edited(&base, |raw| {
             raw.specimen.pl_width_mm = 25.0;
@@ -481,18 +486,11 @@ fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
 fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_force() {
     use shale_dem::calibrate::stop_point_load_at_failure;
     use shale_dem::simulate::{simulate, TestKind};
-    let full = edited(
-        &rock_study(
-            "failure-stop",
-            [17.885, 0.3998, 42.165],
-            [2284.16, 783.467, 0.04538, 4.7997],
-        ),
-        |raw| {
-            raw.specimen.pl_width_mm = 25.0;
-            raw.specimen.pl_height_mm = 25.0;
-            raw.point_load_test.invalid_retests = 0;
-        },
-    );
+    let full = edited(&shipped_rock("failure-stop"), |raw| {
+        raw.specimen.pl_width_mm = 25.0;
+        raw.specimen.pl_height_mm = 25.0;
+        raw.point_load_test.invalid_retests = 0;
+    });
     let early = edited(&full, stop_point_load_at_failure);
     let (mut saved, mut split, mut whole) = (0u64, 0, 0);
     for angle in [0.0, 90.0] {
