@@ -190,6 +190,16 @@ pub struct RawCalibration {
     /// The knobs moved; default: the six of [`DEFAULT_KNOBS`].
     #[serde(default)]
     pub knobs: Option<Vec<Knob>>,
+    /// Two stages: the search first runs to its end (`max_iterations`) on specimens whose
+    /// sides are this fraction of the config's (same discs, same lamination spacing: about
+    /// `coarse_scale^3` of the cost), then goes on at full size from where it ended
+    /// (`fine_iterations`), with the coarse stage's Jacobian, refreshed on coarse specimens
+    /// when needed. Omit for one stage at full size.
+    #[serde(default)]
+    pub coarse_scale: Option<f64>,
+    /// The iteration limit of the full-size stage after a coarse one.
+    #[serde(default = "default_fine_iterations")]
+    pub fine_iterations: usize,
 }
 
 fn default_mode() -> String {
@@ -207,6 +217,9 @@ fn default_iterations() -> usize {
 fn default_tolerance() -> f64 {
     0.05
 }
+fn default_fine_iterations() -> usize {
+    4
+}
 
 impl Default for RawCalibration {
     fn default() -> Self {
@@ -219,6 +232,8 @@ impl Default for RawCalibration {
             tolerance: default_tolerance(),
             matrix_kratio: None,
             knobs: None,
+            coarse_scale: None,
+            fine_iterations: default_fine_iterations(),
         }
     }
 }
@@ -316,6 +331,7 @@ pub struct Evaluation {
 }
 
 /// What the calibration settings and the base config give before any simulation.
+#[derive(Clone)]
 pub struct Problem {
     pub base: RawConfig,
     pub config_path: PathBuf,
@@ -333,6 +349,10 @@ pub struct Problem {
     /// A previous calibration the search starts from (`calibrate --start`): its path and
     /// SHA-256. `None`: it starts from the config's values.
     pub start: Option<(PathBuf, String)>,
+    /// The coarse stage's specimen scale (`calibration.coarse_scale`); `None`: one stage.
+    pub coarse_scale: Option<f64>,
+    /// The full-size stage's iteration limit after a coarse stage.
+    pub fine_iterations: usize,
 }
 
 /// Ends every calibration point-load simulation once its failure force is settled, so that
@@ -405,9 +425,21 @@ impl Problem {
         if let Some(k) = c.matrix_kratio {
             base.matrix.kratio = k;
         }
+        if let Some(s) = c.coarse_scale {
+            // Below a third the point-load block (50 mm shipped) holds a handful of discs
+            // and one or two laminae.
+            if !(s > 0.3 && s < 1.0) {
+                bail!(
+                    "config {}: calibration.coarse_scale = {s}: must lie in (0.3, 1)",
+                    study.config_path.display()
+                );
+            }
+        }
         let knobs = c.knobs();
         let config_values = knobs.iter().map(|k| k.get(&base)).collect();
         Ok(Problem {
+            coarse_scale: c.coarse_scale,
+            fine_iterations: c.fine_iterations,
             base,
             config_path: study.config_path.clone(),
             config_values,
@@ -455,6 +487,25 @@ impl Problem {
         }
         self.start = Some((path.to_path_buf(), sha.to_string()));
         Ok(())
+    }
+
+    /// The same problem on specimens whose sides are `s` times the config's (UCS specimen
+    /// and point-load block; the discs, the laminae's spacing, the slab thickness, the
+    /// loader tips and the loading speeds are the config's), with one stage. The modulus and
+    /// UCS targets stay; the point-load force targets are times `s`, the force a block `s`
+    /// times the size carries at the same stresses (the 2D force scales with the loaded
+    /// length, the thickness is the same).
+    pub fn scaled(&self, s: f64) -> Problem {
+        let mut p = self.clone();
+        let sp = &mut p.base.specimen;
+        sp.ucs_width_mm *= s;
+        sp.ucs_height_mm *= s;
+        sp.pl_width_mm *= s;
+        sp.pl_height_mm *= s;
+        p.targets.values[4] *= s;
+        p.targets.values[5] *= s;
+        p.coarse_scale = None;
+        p
     }
 
     fn raw_at(&self, values: &[f64]) -> RawConfig {
@@ -598,27 +649,40 @@ impl Problem {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Outcome {
     pub knobs: Vec<Knob>,
+    /// The start point's evaluation (on the coarse specimens when there is a coarse stage).
     pub initial: Evaluation,
+    /// The best full-size point.
     pub best: Evaluation,
-    /// Best objective after each iteration (iteration 0 = start point).
+    /// Best objective after each iteration (iteration 0 = start point), the coarse stage's
+    /// first when there is one.
     pub history: Vec<f64>,
+    /// How many entries of `history` are the coarse stage's (0: one stage at full size).
+    pub coarse_iterations: usize,
     /// Every evaluated point, in order (finite-difference points included).
     pub trace: Vec<Evaluation>,
     pub simulations: usize,
     pub wall_s: f64,
-    /// Why the iteration stopped.
+    /// Why the iteration stopped (each stage's reason when there are two).
     pub stop: String,
+}
+
+/// What one stage of the search ends with.
+struct Stage {
+    best: Evaluation,
+    history: Vec<f64>,
+    /// The last Jacobian (log residuals by log knobs), for the next stage.
+    jac: Option<DMatrix<f64>>,
+    stop: String,
 }
 
 /// Runs the calibration. `bar` counts simulations.
 pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome> {
     let t0 = Instant::now();
     let counter = AtomicUsize::new(0);
-    let n = problem.knobs.len();
     let x0: Vec<f64> = problem.knobs.iter().map(|k| k.get(&problem.base)).collect();
     let mut trace = Vec::new();
-    let mut eval = |points: &[Vec<f64>]| -> anyhow::Result<Vec<Evaluation>> {
-        let e = problem.evaluate(points, bar, &counter)?;
+    let mut eval = |p: &Problem, points: &[Vec<f64>]| -> anyhow::Result<Vec<Evaluation>> {
+        let e = p.evaluate(points, bar, &counter)?;
         if bar.is_hidden() {
             for x in &e {
                 eprintln!(
@@ -630,20 +694,84 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         trace.extend(e.iter().cloned());
         Ok(e)
     };
-    let mut best = eval(&[x0.clone()])?.remove(0);
+    let (initial, best, history, coarse_iterations, stop) = match problem.coarse_scale {
+        None => {
+            let (initial, one) =
+                search(problem, None, x0, None, problem.max_iterations, "", &mut eval, bar)?;
+            (initial, one.best, one.history, 0, one.stop)
+        }
+        Some(scale) => {
+            let coarse = problem.scaled(scale);
+            let (initial, first) = search(
+                &coarse,
+                None,
+                x0,
+                None,
+                problem.max_iterations,
+                "coarse ",
+                &mut eval,
+                bar,
+            )?;
+            let (_, second) = search(
+                problem,
+                Some(&coarse),
+                first.best.values.clone(),
+                first.jac,
+                problem.fine_iterations,
+                "full size ",
+                &mut eval,
+                bar,
+            )?;
+            let mut history = first.history;
+            let n = history.len();
+            history.extend(second.history);
+            let stop = format!("coarse stage: {}; full size: {}", first.stop, second.stop);
+            (initial, second.best, history, n, stop)
+        }
+    };
+    Ok(Outcome {
+        knobs: problem.knobs.clone(),
+        initial,
+        best,
+        history,
+        coarse_iterations,
+        trace,
+        simulations: counter.load(Ordering::Relaxed),
+        wall_s: t0.elapsed().as_secs_f64(),
+        stop,
+    })
+}
+
+/// One stage of the search on `problem`'s specimens, from `x0`: the start point, the
+/// similarity steps, then Levenberg-Marquardt from `jac0` (or a Jacobian measured first).
+/// Jacobians are measured on `jac_on`'s specimens when given (the coarse ones), else on
+/// `problem`'s. Returns the start point's evaluation and the stage.
+#[allow(clippy::too_many_arguments)]
+fn search(
+    problem: &Problem,
+    jac_on: Option<&Problem>,
+    x0: Vec<f64>,
+    jac0: Option<DMatrix<f64>>,
+    max_iterations: usize,
+    label: &str,
+    eval: &mut impl FnMut(&Problem, &[Vec<f64>]) -> anyhow::Result<Vec<Evaluation>>,
+    bar: &ProgressBar,
+) -> anyhow::Result<(Evaluation, Stage)> {
+    let n = problem.knobs.len();
+    let mut best = eval(problem, &[x0])?.remove(0);
     let initial = best.clone();
     let mut history = vec![best.objective];
     let log = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|x| x.ln()));
     let exp = |v: &DVector<f64>| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
-    let status = |bar: &ProgressBar, it: usize, e: &Evaluation| {
+    let status = |it: usize, e: &Evaluation| {
         bar.set_message(format!(
-            "iteration {it}: objective {:.4}, {}/6 targets within {:.0}%",
+            "{label}iteration {it}: objective {:.4}, {}/6 targets within {:.0}%",
             e.objective,
             problem.hits(&e.sims),
             100.0 * problem.tolerance
         ))
     };
-    status(bar, 0, &best);
+    status(0, &best);
 
     // Similarity steps: every stiffness by the mean modulus error, every strength by the mean
     // peak error. Exact in the quasi-static, scale-free limit; repeated while it helps (the
@@ -660,27 +788,27 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             .zip(&best.values)
             .map(|(k, v)| v * (-(if k.is_stiffness() { re } else { rp })).exp())
             .collect();
-        let e = eval(&[x])?.remove(0);
+        let e = eval(problem, &[x])?.remove(0);
         if e.objective >= best.objective {
             break;
         }
         best = e;
     }
     history.push(best.objective);
-    status(bar, 1, &best);
+    status(1, &best);
 
     // Levenberg-Marquardt with a forward-difference Jacobian and Broyden updates.
     let h = 0.15f64;
-    let mut jac: Option<DMatrix<f64>> = None;
+    let mut jac = jac0;
     let mut lambda = 1e-2;
     let mut rejected = 0;
     // Whether the Jacobian is a finite-difference one at the current best point (refreshing
     // it again before the point moves would give the same matrix).
     let mut fresh = false;
-    let mut stop = format!("iteration limit ({})", problem.max_iterations);
+    let mut stop = format!("iteration limit ({max_iterations})");
     // Objective before the last two accepted steps, for the stall test.
     let mut accepted: Vec<f64> = vec![best.objective];
-    for it in 2..=problem.max_iterations.max(1) {
+    for it in 2..=max_iterations.max(1) {
         if problem.hits(&best.sims) == 6 {
             stop = "every target within tolerance".to_string();
             break;
@@ -702,18 +830,26 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         let x = log(&best.values);
         let r = problem.residuals(&best.sims);
         if jac.is_none() || (rejected >= 2 && !fresh) {
-            let points: Vec<Vec<f64>> = (0..n)
+            let mut points: Vec<Vec<f64>> = (0..n)
                 .map(|k| {
                     let mut xk = x.clone();
                     xk[k] += h;
                     exp(&xk)
                 })
                 .collect();
-            let evals = eval(&points)?;
+            // On other specimens the differences are taken from the point evaluated there.
+            if jac_on.is_some() {
+                points.insert(0, best.values.clone());
+            }
+            let mut evals = eval(jac_on.unwrap_or(problem), &points)?;
+            let r0 = match jac_on {
+                Some(c) => c.residuals(&evals.remove(0).sims),
+                None => r.clone(),
+            };
             let mut j = DMatrix::zeros(6, n);
             for (k, e) in evals.iter().enumerate() {
                 let rk = problem.residuals(&e.sims);
-                j.set_column(k, &((rk - &r) / h));
+                j.set_column(k, &((rk - &r0) / h));
             }
             jac = Some(j);
             fresh = true;
@@ -723,14 +859,14 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             // The Jacobian stays valid (along that knob it is exact by construction).
             if let Some(e) = evals
                 .into_iter()
-                .filter(|e| e.objective < best.objective)
+                .filter(|e| jac_on.is_none() && e.objective < best.objective)
                 .min_by(|a, b| a.objective.total_cmp(&b.objective))
             {
                 best = e;
                 accepted.push(best.objective);
                 fresh = false;
                 history.push(best.objective);
-                status(bar, it, &best);
+                status(it, &best);
                 continue;
             }
         }
@@ -751,7 +887,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         let big = step.amax();
         let step = if big > cap { step * (cap / big) } else { step };
         let xn = &x + &step;
-        let e = eval(&[exp(&xn)])?.remove(0);
+        let e = eval(problem, &[exp(&xn)])?.remove(0);
         if e.objective < best.objective {
             // Broyden's rank-one update of the Jacobian along the accepted step.
             let rn = problem.residuals(&e.sims);
@@ -767,18 +903,17 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             rejected += 1;
         }
         history.push(best.objective);
-        status(bar, it, &best);
+        status(it, &best);
     }
-    Ok(Outcome {
-        knobs: problem.knobs.clone(),
+    Ok((
         initial,
-        best,
-        history,
-        trace,
-        simulations: counter.load(Ordering::Relaxed),
-        wall_s: t0.elapsed().as_secs_f64(),
-        stop,
-    })
+        Stage {
+            best,
+            history,
+            jac,
+            stop,
+        },
+    ))
 }
 
 /// The report's view of a calibration.

@@ -72,6 +72,8 @@ fn calibration_recovers_the_parameters_behind_synthetic_targets() {
         max_iterations: 12,
         config_values: true_values.clone(),
         start: None,
+        coarse_scale: None,
+        fine_iterations: 4,
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
