@@ -12,9 +12,17 @@
 //! 3. Levenberg-Marquardt on the log residuals r = ln(sim / target), Jacobian by forward
 //!    differences (one evaluation per knob, all in parallel; a difference point better than
 //!    the best is moved to at once), Broyden updates after accepted steps, a fresh Jacobian
-//!    after two rejected steps; steps capped at a factor of 2. It stops
-//!    when every target is within tolerance, when two steps from a fresh Jacobian fail (the
-//!    noise floor), when two accepted steps gain under 2%, or at the iteration limit.
+//!    after two rejected steps; steps capped at a factor of 2. It stops when every target is
+//!    within tolerance, when two steps from a fresh Jacobian fail (the noise floor), when two
+//!    accepted steps gain under 2%, or at the iteration limit.
+//! 4. Optionally, and not validated yet (`calibration.coarse_scale`; off in the shipped config,
+//!    README), steps 1-3 run first on specimens
+//!    scaled down in size, an eighth of the cost at half size, against the same moduli and
+//!    UCS and size-scaled point-load forces; then 1-3 again at full size from where that
+//!    ended, starting from the coarse Jacobian and refreshing it on the coarse specimens
+//!    (at full size once two steps from a fresh coarse one fail). The coarse stage finds the
+//!    region, the similarity steps at full size take out most of the size effect, and the
+//!    few full-size iterations what is left.
 //!
 //! Every evaluation runs the UCS test in both orientations on the same `seeds` specimens and
 //! the point-load test on the same `point_load_seeds` blocks (common random numbers: packing
@@ -495,6 +503,10 @@ impl Problem {
     /// UCS targets stay; the point-load force targets are times `s`, the force a block `s`
     /// times the size carries at the same stresses (the 2D force scales with the loaded
     /// length, the thickness is the same).
+    ///
+    /// The tips keep their size: with 2.5 mm tips on the half-size blocks (discs 1.4-2.3 mm
+    /// across) the shipped problem's coarse stage stalled at an objective of 3.7 and the
+    /// full-size stage began at 4.5, where with 5 mm tips they reached 0.19 and began at 2.1.
     pub fn scaled(&self, s: f64) -> Problem {
         let mut p = self.clone();
         let sp = &mut p.base.specimen;
@@ -696,8 +708,16 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     };
     let (initial, best, history, coarse_iterations, stop) = match problem.coarse_scale {
         None => {
-            let (initial, one) =
-                search(problem, None, x0, None, problem.max_iterations, "", &mut eval, bar)?;
+            let (initial, one) = search(
+                problem,
+                None,
+                x0,
+                None,
+                problem.max_iterations,
+                "",
+                &mut eval,
+                bar,
+            )?;
             (initial, one.best, one.history, 0, one.stop)
         }
         Some(scale) => {
@@ -744,8 +764,9 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
 
 /// One stage of the search on `problem`'s specimens, from `x0`: the start point, the
 /// similarity steps, then Levenberg-Marquardt from `jac0` (or a Jacobian measured first).
-/// Jacobians are measured on `jac_on`'s specimens when given (the coarse ones), else on
-/// `problem`'s. Returns the start point's evaluation and the stage.
+/// Jacobians are measured on `jac_on`'s specimens when given (the coarse ones) until two
+/// steps from a fresh one fail, then on `problem`'s. Returns the start point's evaluation
+/// and the stage.
 #[allow(clippy::too_many_arguments)]
 fn search(
     problem: &Problem,
@@ -808,16 +829,28 @@ fn search(
     let mut stop = format!("iteration limit ({max_iterations})");
     // Objective before the last two accepted steps, for the stall test.
     let mut accepted: Vec<f64> = vec![best.objective];
+    // Where the next Jacobian is measured: on the coarse specimens while their Jacobian
+    // guides the steps, here once it does not.
+    let mut jac_on = jac_on;
     for it in 2..=max_iterations.max(1) {
         if problem.hits(&best.sims) == 6 {
             stop = "every target within tolerance".to_string();
             break;
         }
         if rejected >= 2 && fresh {
-            // Two damped steps along a Jacobian just measured at this point both failed:
-            // what is left of the objective is below what the packing noise lets it resolve.
-            stop = "two steps from a fresh Jacobian rejected (noise floor)".to_string();
-            break;
+            if jac_on.is_some() {
+                // Two damped steps along a Jacobian just measured at this point on the
+                // coarse specimens both failed: the coarse problem no longer describes this
+                // one near here. Measure it on these specimens from now on.
+                jac_on = None;
+                fresh = false;
+            } else {
+                // Two damped steps along a Jacobian just measured at this point both failed:
+                // what is left of the objective is below what the packing noise lets it
+                // resolve.
+                stop = "two steps from a fresh Jacobian rejected (noise floor)".to_string();
+                break;
+            }
         }
         if accepted.len() >= 3 {
             let a = accepted[accepted.len() - 3];
@@ -952,7 +985,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
              similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
              mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
-             Broyden updates. {}Each evaluation runs the UCS test in both orientations on the \
+             Broyden updates. {}{}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
              numbers; every block kept, valid or not, without the ISRM retest, and stopped \
              at its through-going failure). {} simulations, {:.0} s on this machine; \
@@ -963,6 +996,17 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 .map(|k| k.name())
                 .collect::<Vec<_>>()
                 .join(", "),
+            match problem.coarse_scale {
+                Some(s) => format!(
+                    "In two stages: first on specimens {:.0}% of the size (point-load force \
+                     targets scaled with them), then on from its end at full size with the \
+                     coarse Jacobian, refreshed on the coarse specimens when needed (at most \
+                     {} full-size iterations); the achieved values are the full-size ones. ",
+                    100.0 * s,
+                    problem.fine_iterations
+                ),
+                None => String::new(),
+            },
             match &problem.start {
                 Some((path, sha)) => format!(
                     "Started from the previous calibration {} (SHA-256 {}), not from the \
@@ -990,6 +1034,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             .map(|(iteration, &objective)| CalibrationIteration {
                 iteration,
                 objective,
+                coarse: iteration < out.coarse_iterations,
             })
             .collect(),
     }
@@ -1104,7 +1149,12 @@ pub fn run(
         problem.start_from(&file, path, &sha)?;
     }
     let per_eval = 2 * (problem.seeds.len() + problem.point_load_seeds.len());
-    let estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
+    let mut estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
+    if problem.coarse_scale.is_some() {
+        // The full-size stage: its start, similarity steps and iterations (a coarse
+        // simulation counts as one, as it does in the bar).
+        estimate += per_eval * (2 + problem.fine_iterations);
+    }
     let bar = bars.add(ProgressBar::new(estimate as u64));
     bar.set_style(
         ProgressStyle::with_template("{prefix:>16} [{bar:30}] {pos}/~{len} simulations {msg}")
@@ -1167,6 +1217,51 @@ mod tests {
             problem.start.as_ref().map(|s| s.1.as_str()),
             Some(sha.as_str())
         );
+    }
+
+    #[test]
+    fn a_coarse_problem_scales_the_specimens_and_the_point_load_targets_only() {
+        let (_, problem) = problem();
+        let c = problem.scaled(0.5);
+        let (a, b) = (&problem.base, &c.base);
+        assert_eq!(b.specimen.ucs_width_mm, 0.5 * a.specimen.ucs_width_mm);
+        assert_eq!(b.specimen.ucs_height_mm, 0.5 * a.specimen.ucs_height_mm);
+        assert_eq!(b.specimen.pl_width_mm, 0.5 * a.specimen.pl_width_mm);
+        assert_eq!(b.specimen.pl_height_mm, 0.5 * a.specimen.pl_height_mm);
+        // The discs, the laminae, the slab, the materials, the tips and the loading are the
+        // config's.
+        assert_eq!(b.specimen.rmin_mm, a.specimen.rmin_mm);
+        assert_eq!(b.specimen.thickness_mm, a.specimen.thickness_mm);
+        assert_eq!(b.lamination, a.lamination);
+        assert_eq!(b.matrix, a.matrix);
+        assert_eq!(b.point_load_test, a.point_load_test);
+        assert_eq!(b.ucs_test, a.ucs_test);
+        // Moduli and UCS targets stay; point-load forces scale with the loaded length.
+        assert_eq!(c.targets.values[..4], problem.targets.values[..4]);
+        assert_eq!(c.targets.values[4], 0.5 * problem.targets.values[4]);
+        assert_eq!(c.targets.values[5], 0.5 * problem.targets.values[5]);
+        assert!(c.coarse_scale.is_none(), "the coarse problem has one stage");
+    }
+
+    #[test]
+    fn a_coarse_scale_outside_its_range_is_refused() {
+        let mut study = Study::load(Path::new("pipeline.toml")).unwrap();
+        let lab = LabData::load(&study.lab_dir).unwrap();
+        for bad in [0.2, 1.0, 1.5, f64::NAN] {
+            study
+                .raw
+                .calibration
+                .get_or_insert_with(Default::default)
+                .coarse_scale = Some(bad);
+            let err = Problem::new(&study, &lab)
+                .err()
+                .expect("refused")
+                .to_string();
+            assert!(
+                err.contains("pipeline.toml") && err.contains("calibration.coarse_scale"),
+                "{err}"
+            );
+        }
     }
 
     #[test]

@@ -296,6 +296,8 @@ fn fixture_calibration() -> Calibration {
             .map(|i| CalibrationIteration {
                 iteration: i,
                 objective: 0.02 + 3.0 * (-(i as f64) / 4.0).exp(),
+                // A two-stage calibration: the first ten on coarse specimens.
+                coarse: i < 10,
             })
             .collect(),
     }
@@ -564,6 +566,12 @@ fn report_from_shipped_lab_data_renders_in_a_browser() {
     assert!(ok, "chromium --dump-dom failed on the calibrated report");
     assert!(dom_cal.contains("id=\"calibration\""));
     assert!(dom_cal.contains("Calibration objective per iteration"));
+    // Each stage's iterations and objectives apart (the coarse one's against other targets).
+    assert!(
+        dom_cal.contains("coarse stage 10 iterations, objective 3.02 → 0.336")
+            && dom_cal.contains("15 iterations at full size, objective 0.266 → 0.0274"),
+        "calibration stages"
+    );
     // Two calibration tables more; the protocol summary and, per protocol, its Table 7,
     // Table 8 and point-load table.
     assert_eq!(

@@ -562,6 +562,20 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
         .iter()
         .map(|i| (i.iteration as f64, i.objective))
         .collect();
+    // A coarse stage's objective is against other targets: its points are hollow and its line
+    // does not run on into the full-size stage's.
+    let split = iterations.iter().take_while(|i| i.coarse).count();
+    let stages: Vec<&[(f64, f64)]> = [&points[..split], &points[split..]]
+        .into_iter()
+        .filter(|s| !s.is_empty())
+        .collect();
+    let marker = |coarse: bool| -> ShapeStyle {
+        if coarse {
+            FIT_COLOUR.stroke_width(1)
+        } else {
+            FIT_COLOUR.filled()
+        }
+    };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, OBJECTIVE_SIZE).into_drawing_area();
@@ -588,17 +602,20 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
                 .bold_line_style(GRID_COLOUR)
                 .draw()
                 .map_err(&err)?;
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    FIT_COLOUR.stroke_width(2),
-                ))
-                .map_err(&err)?;
+            for stage in &stages {
+                chart
+                    .draw_series(LineSeries::new(
+                        stage.iter().copied(),
+                        FIT_COLOUR.stroke_width(2),
+                    ))
+                    .map_err(&err)?;
+            }
             chart
                 .draw_series(
                     points
                         .iter()
-                        .map(|&c| Circle::new(c, 3, FIT_COLOUR.filled())),
+                        .zip(iterations)
+                        .map(|(&c, it)| Circle::new(c, 3, marker(it.coarse))),
                 )
                 .map_err(&err)?;
         } else {
@@ -623,17 +640,20 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
                 .bold_line_style(GRID_COLOUR)
                 .draw()
                 .map_err(&err)?;
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    FIT_COLOUR.stroke_width(2),
-                ))
-                .map_err(&err)?;
+            for stage in &stages {
+                chart
+                    .draw_series(LineSeries::new(
+                        stage.iter().copied(),
+                        FIT_COLOUR.stroke_width(2),
+                    ))
+                    .map_err(&err)?;
+            }
             chart
                 .draw_series(
                     points
                         .iter()
-                        .map(|&c| Circle::new(c, 3, FIT_COLOUR.filled())),
+                        .zip(iterations)
+                        .map(|(&c, it)| Circle::new(c, 3, marker(it.coarse))),
                 )
                 .map_err(&err)?;
         }
@@ -910,10 +930,32 @@ mod tests {
             .map(|i| CalibrationIteration {
                 iteration: i,
                 objective: 10f64.powi(-(i as i32)),
+                coarse: false,
             })
             .collect();
         let svg = objective(&its).expect("draws").expect("non-empty");
         assert!(svg.contains("log scale"));
+        // A coarse stage: its points hollow, its line apart from the full-size one.
+        let staged: Vec<CalibrationIteration> = its
+            .iter()
+            .map(|i| CalibrationIteration {
+                coarse: i.iteration < 3,
+                ..i.clone()
+            })
+            .collect();
+        let two = objective(&staged).expect("draws").expect("non-empty");
+        let lines = |svg: &str| {
+            svg.lines()
+                .filter(|l| l.starts_with("<polyline") && l.contains("stroke-width=\"2\""))
+                .count()
+        };
+        let hollow = |svg: &str| {
+            svg.lines()
+                .filter(|l| l.starts_with("<circle") && l.contains("fill=\"none\""))
+                .count()
+        };
+        assert_eq!((lines(&svg), hollow(&svg)), (1, 0), "{svg}");
+        assert_eq!((lines(&two), hollow(&two)), (2, 3), "{two}");
         assert!(objective(&[]).expect("nothing to draw").is_none());
     }
 

@@ -9,7 +9,10 @@ use crate::data::Orientation;
 
 use super::error::{ReportError, Result};
 use super::format::{compact, duration, fixed, opt, percent, printed, sig, signed};
-use super::model::{PlRow, ProtocolKind, ReportInput, StudyStats, TestKind, UcsRow};
+use super::model::{
+    Calibration, CalibrationIteration, PlRow, ProtocolKind, ReportInput, StudyStats, TestKind,
+    UcsRow,
+};
 use super::{Figures, ProtocolFigure};
 
 /// The template, compiled into the binary.
@@ -188,14 +191,29 @@ struct ParameterRow {
     upper: String,
 }
 
+/// The first and last objective of a calibration's coarse or full-size iterations.
+fn first_last(cal: &Calibration, coarse: bool) -> (String, String) {
+    let mut it = cal.iterations.iter().filter(|i| i.coarse == coarse);
+    let first = it.next();
+    let last = it.next_back().or(first);
+    let text =
+        |i: Option<&CalibrationIteration>| i.map(|i| sig(i.objective, 3)).unwrap_or_default();
+    (text(first), text(last))
+}
+
 #[derive(Serialize)]
 struct CalibrationView {
     method: String,
     hits: usize,
     n_targets: usize,
+    /// Full-size iterations, and their first and last objective.
     iterations: usize,
     objective_first: String,
     objective_last: String,
+    /// The same for a coarse stage before them (0 and empty when there is none).
+    coarse_iterations: usize,
+    coarse_first: String,
+    coarse_last: String,
     targets: Vec<TargetRow>,
     parameters: Vec<ParameterRow>,
     objective_svg: Option<String>,
@@ -747,17 +765,12 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         method: cal.method.clone(),
         hits: cal.targets.iter().filter(|t| t.hit).count(),
         n_targets: cal.targets.len(),
-        iterations: cal.iterations.len(),
-        objective_first: cal
-            .iterations
-            .first()
-            .map(|i| sig(i.objective, 3))
-            .unwrap_or_default(),
-        objective_last: cal
-            .iterations
-            .last()
-            .map(|i| sig(i.objective, 3))
-            .unwrap_or_default(),
+        iterations: cal.iterations.iter().filter(|i| !i.coarse).count(),
+        objective_first: first_last(cal, false).0,
+        objective_last: first_last(cal, false).1,
+        coarse_iterations: cal.iterations.iter().filter(|i| i.coarse).count(),
+        coarse_first: first_last(cal, true).0,
+        coarse_last: first_last(cal, true).1,
         targets: cal
             .targets
             .iter()

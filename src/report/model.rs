@@ -386,6 +386,10 @@ pub struct CalibrationIteration {
     pub iteration: usize,
     /// Objective value (dimensionless; lower is better).
     pub objective: f64,
+    /// Whether it is the coarse stage's, on scaled-down specimens against size-scaled
+    /// targets (so not comparable with a full-size objective).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub coarse: bool,
 }
 
 /// The calibration of micro-parameters to the lab targets.

@@ -139,6 +139,7 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
             .map(|i| CalibrationIteration {
                 iteration: i,
                 objective: 2.0 * 0.5f64.powi(i as i32),
+                coarse: false,
             })
             .collect(),
     });
