@@ -874,14 +874,17 @@ fn search(
             if jac_on.is_some() {
                 points.insert(0, best.values.clone());
             }
-            let mut evals = eval(jac_on.unwrap_or(problem), &points)?;
+            // Differences of residuals against the targets of the specimens they ran on
+            // (the coarse problem's point-load targets are scaled).
+            let on = jac_on.unwrap_or(problem);
+            let mut evals = eval(on, &points)?;
             let r0 = match jac_on {
                 Some(c) => c.residuals(&evals.remove(0).sims),
                 None => r.clone(),
             };
             let mut j = DMatrix::zeros(6, n);
             for (k, e) in evals.iter().enumerate() {
-                let rk = problem.residuals(&e.sims);
+                let rk = on.residuals(&e.sims);
                 j.set_column(k, &((rk - &r0) / h));
             }
             jac = Some(j);

@@ -1,7 +1,7 @@
 //! Calibration: parameters that generated synthetic targets are recovered from those targets.
 
 use indicatif::ProgressBar;
-use shale_dem::calibrate::{calibrate, calibration_seeds, Knob, Problem, Targets};
+use shale_dem::calibrate::{calibrate, calibration_seeds, Knob, Outcome, Problem, Targets};
 use shale_dem::config::{RawConfig, Study};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
@@ -51,6 +51,31 @@ fn small_truth() -> (RawConfig, PathBuf) {
 
 #[test]
 fn calibration_recovers_the_parameters_behind_synthetic_targets() {
+    recovers(None, 4);
+}
+
+/// The two-stage calibration (`calibration.coarse_scale`, not shipped: README): a coarse
+/// stage on specimens 80% of the size (16 x 32 mm UCS, 16 mm blocks: half the cost), then
+/// the full-size stage from its end, against the same full-size targets. It fails today
+/// (2.5 min): the matrix cohesion is recovered 6.0% low (18.80 against 20 MPa; the modulus
+/// +3.9%, the joint stiffness -1.6%, the joint tensile strength -1.1%), the objective at 0.0033
+/// where two steps from a fresh full-size Jacobian fail. Run it with `-- --ignored`.
+#[test]
+#[ignore = "fails: the matrix cohesion 6.0% off in two stages (README)"]
+fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
+    let out = recovers(Some(0.8), 16);
+    // Both stages ran, and the answer is the full-size stage's.
+    assert!(
+        out.coarse_iterations >= 2 && out.history.len() > out.coarse_iterations,
+        "{} of {:?}",
+        out.coarse_iterations,
+        out.history
+    );
+}
+
+/// Recovers the truth of [`small_truth`] from its own targets, in one stage (`coarse: None`)
+/// or in two; returns the outcome.
+fn recovers(coarse: Option<f64>, fine_iterations: usize) -> Outcome {
     let (truth, path) = small_truth();
     let knobs = vec![
         Knob::MatrixEmod,
@@ -72,8 +97,8 @@ fn calibration_recovers_the_parameters_behind_synthetic_targets() {
         max_iterations: 12,
         config_values: true_values.clone(),
         start: None,
-        coarse_scale: None,
-        fine_iterations: 4,
+        coarse_scale: coarse,
+        fine_iterations,
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
@@ -103,4 +128,5 @@ fn calibration_recovers_the_parameters_behind_synthetic_targets() {
             out.trace
         );
     }
+    out
 }
