@@ -569,13 +569,6 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
         .into_iter()
         .filter(|s| !s.is_empty())
         .collect();
-    let marker = |coarse: bool| -> ShapeStyle {
-        if coarse {
-            FIT_COLOUR.stroke_width(1)
-        } else {
-            FIT_COLOUR.filled()
-        }
-    };
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, OBJECTIVE_SIZE).into_drawing_area();
@@ -602,22 +595,7 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
                 .bold_line_style(GRID_COLOUR)
                 .draw()
                 .map_err(&err)?;
-            for stage in &stages {
-                chart
-                    .draw_series(LineSeries::new(
-                        stage.iter().copied(),
-                        FIT_COLOUR.stroke_width(2),
-                    ))
-                    .map_err(&err)?;
-            }
-            chart
-                .draw_series(
-                    points
-                        .iter()
-                        .zip(iterations)
-                        .map(|(&c, it)| Circle::new(c, 3, marker(it.coarse))),
-                )
-                .map_err(&err)?;
+            draw_stages(&mut chart, &stages, &points, iterations).map_err(&err)?;
         } else {
             let pad = if hi > lo {
                 0.08 * (hi - lo)
@@ -640,26 +618,39 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
                 .bold_line_style(GRID_COLOUR)
                 .draw()
                 .map_err(&err)?;
-            for stage in &stages {
-                chart
-                    .draw_series(LineSeries::new(
-                        stage.iter().copied(),
-                        FIT_COLOUR.stroke_width(2),
-                    ))
-                    .map_err(&err)?;
-            }
-            chart
-                .draw_series(
-                    points
-                        .iter()
-                        .zip(iterations)
-                        .map(|(&c, it)| Circle::new(c, 3, marker(it.coarse))),
-                )
-                .map_err(&err)?;
+            draw_stages(&mut chart, &stages, &points, iterations).map_err(&err)?;
         }
         root.present().map_err(&err)?;
     }
     Ok(Some(with_title(svg, title)))
+}
+
+/// The objective's lines (one per stage) and points (hollow on the coarse stage) on either
+/// of [`objective`]'s charts.
+fn draw_stages<'a, CT>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+    stages: &[&[(f64, f64)]],
+    points: &[(f64, f64)],
+    iterations: &[CalibrationIteration],
+) -> std::result::Result<(), DrawingAreaErrorKind<<SVGBackend<'a> as DrawingBackend>::ErrorType>>
+where
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    for stage in stages {
+        chart.draw_series(LineSeries::new(
+            stage.iter().copied(),
+            FIT_COLOUR.stroke_width(2),
+        ))?;
+    }
+    chart.draw_series(points.iter().zip(iterations).map(|(&c, it)| {
+        let style = if it.coarse {
+            FIT_COLOUR.stroke_width(1)
+        } else {
+            FIT_COLOUR.filled()
+        };
+        Circle::new(c, 3, style)
+    }))?;
+    Ok(())
 }
 
 /// A picture made elsewhere, checked and made ready to inline in HTML: any XML prolog,
