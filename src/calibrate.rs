@@ -680,6 +680,8 @@ pub struct Outcome {
 
 /// What one stage of the search ends with.
 struct Stage {
+    /// Its start point's evaluation.
+    initial: Evaluation,
     best: Evaluation,
     history: Vec<f64>,
     /// The last Jacobian (log residuals by log knobs), for the next stage.
@@ -708,7 +710,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     };
     let (initial, best, history, coarse_iterations, stop) = match problem.coarse_scale {
         None => {
-            let (initial, one) = search(
+            let one = search(
                 problem,
                 None,
                 x0,
@@ -718,11 +720,11 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
                 &mut eval,
                 bar,
             )?;
-            (initial, one.best, one.history, 0, one.stop)
+            (one.initial, one.best, one.history, 0, one.stop)
         }
         Some(scale) => {
             let coarse = problem.scaled(scale);
-            let (initial, first) = search(
+            let first = search(
                 &coarse,
                 None,
                 x0,
@@ -732,7 +734,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
                 &mut eval,
                 bar,
             )?;
-            let (_, second) = search(
+            let second = search(
                 problem,
                 Some(&coarse),
                 first.best.values.clone(),
@@ -746,7 +748,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             let n = history.len();
             history.extend(second.history);
             let stop = format!("coarse stage: {}; full size: {}", first.stop, second.stop);
-            (initial, second.best, history, n, stop)
+            (first.initial, second.best, history, n, stop)
         }
     };
     Ok(Outcome {
@@ -765,8 +767,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
 /// One stage of the search on `problem`'s specimens, from `x0`: the start point, the
 /// similarity steps, then Levenberg-Marquardt from `jac0` (or a Jacobian measured first).
 /// Jacobians are measured on `jac_on`'s specimens when given (the coarse ones) until two
-/// steps from a fresh one fail, then on `problem`'s. Returns the start point's evaluation
-/// and the stage.
+/// steps from a fresh one fail, then on `problem`'s.
 #[allow(clippy::too_many_arguments)]
 fn search(
     problem: &Problem,
@@ -777,7 +778,7 @@ fn search(
     label: &str,
     eval: &mut impl FnMut(&Problem, &[Vec<f64>]) -> anyhow::Result<Vec<Evaluation>>,
     bar: &ProgressBar,
-) -> anyhow::Result<(Evaluation, Stage)> {
+) -> anyhow::Result<Stage> {
     let n = problem.knobs.len();
     let mut best = eval(problem, &[x0])?.remove(0);
     let initial = best.clone();
@@ -941,15 +942,13 @@ fn search(
         history.push(best.objective);
         status(it, &best);
     }
-    Ok((
+    Ok(Stage {
         initial,
-        Stage {
-            best,
-            history,
-            jac,
-            stop,
-        },
-    ))
+        best,
+        history,
+        jac,
+        stop,
+    })
 }
 
 /// The report's view of a calibration.

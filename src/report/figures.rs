@@ -562,13 +562,6 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
         .iter()
         .map(|i| (i.iteration as f64, i.objective))
         .collect();
-    // A coarse stage's objective is against other targets: its points are hollow and its line
-    // does not run on into the full-size stage's.
-    let split = iterations.iter().take_while(|i| i.coarse).count();
-    let stages: Vec<&[(f64, f64)]> = [&points[..split], &points[split..]]
-        .into_iter()
-        .filter(|s| !s.is_empty())
-        .collect();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, OBJECTIVE_SIZE).into_drawing_area();
@@ -595,7 +588,7 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
                 .bold_line_style(GRID_COLOUR)
                 .draw()
                 .map_err(&err)?;
-            draw_stages(&mut chart, &stages, &points, iterations).map_err(&err)?;
+            draw_stages(&mut chart, &points, iterations).map_err(&err)?;
         } else {
             let pad = if hi > lo {
                 0.08 * (hi - lo)
@@ -618,7 +611,7 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
                 .bold_line_style(GRID_COLOUR)
                 .draw()
                 .map_err(&err)?;
-            draw_stages(&mut chart, &stages, &points, iterations).map_err(&err)?;
+            draw_stages(&mut chart, &points, iterations).map_err(&err)?;
         }
         root.present().map_err(&err)?;
     }
@@ -626,17 +619,21 @@ pub fn objective(iterations: &[CalibrationIteration]) -> Result<Option<String>> 
 }
 
 /// The objective's lines (one per stage) and points (hollow on the coarse stage) on either
-/// of [`objective`]'s charts.
+/// of [`objective`]'s charts. A coarse stage's objective is against other targets, so its
+/// line does not run on into the full-size stage's.
 fn draw_stages<'a, CT>(
     chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
-    stages: &[&[(f64, f64)]],
     points: &[(f64, f64)],
     iterations: &[CalibrationIteration],
 ) -> std::result::Result<(), DrawingAreaErrorKind<<SVGBackend<'a> as DrawingBackend>::ErrorType>>
 where
     CT: CoordTranslate<From = (f64, f64)>,
 {
-    for stage in stages {
+    let split = iterations.iter().take_while(|i| i.coarse).count();
+    for stage in [&points[..split], &points[split..]] {
+        if stage.is_empty() {
+            continue;
+        }
         chart.draw_series(LineSeries::new(
             stage.iter().copied(),
             FIT_COLOUR.stroke_width(2),

@@ -761,46 +761,50 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         })
         .collect();
 
-    let calibration = input.calibration.as_ref().map(|cal| CalibrationView {
-        method: cal.method.clone(),
-        hits: cal.targets.iter().filter(|t| t.hit).count(),
-        n_targets: cal.targets.len(),
-        iterations: cal.iterations.iter().filter(|i| !i.coarse).count(),
-        objective_first: first_last(cal, false).0,
-        objective_last: first_last(cal, false).1,
-        coarse_iterations: cal.iterations.iter().filter(|i| i.coarse).count(),
-        coarse_first: first_last(cal, true).0,
-        coarse_last: first_last(cal, true).1,
-        targets: cal
-            .targets
-            .iter()
-            .map(|t| TargetRow {
-                name: t.name.clone(),
-                unit: t.unit.clone(),
-                target: compact(t.target, 4),
-                achieved: compact(t.achieved, 4),
-                tolerance: compact(t.tolerance, 3),
-                rel: if t.target != 0.0 {
-                    percent((t.achieved - t.target) / t.target, 1)
-                } else {
-                    signed(t.achieved - t.target, 3)
-                },
-                hit: t.hit,
-            })
-            .collect(),
-        parameters: cal
-            .parameters
-            .iter()
-            .map(|p| ParameterRow {
-                name: p.name.clone(),
-                unit: p.unit.clone(),
-                initial: compact(p.initial, 4),
-                calibrated: compact(p.calibrated, 4),
-                lower: opt(p.lower, |x| compact(x, 4)),
-                upper: opt(p.upper, |x| compact(x, 4)),
-            })
-            .collect(),
-        objective_svg: figures.objective.clone(),
+    let calibration = input.calibration.as_ref().map(|cal| {
+        let (objective_first, objective_last) = first_last(cal, false);
+        let (coarse_first, coarse_last) = first_last(cal, true);
+        CalibrationView {
+            method: cal.method.clone(),
+            hits: cal.targets.iter().filter(|t| t.hit).count(),
+            n_targets: cal.targets.len(),
+            iterations: cal.iterations.iter().filter(|i| !i.coarse).count(),
+            objective_first,
+            objective_last,
+            coarse_iterations: cal.iterations.iter().filter(|i| i.coarse).count(),
+            coarse_first,
+            coarse_last,
+            targets: cal
+                .targets
+                .iter()
+                .map(|t| TargetRow {
+                    name: t.name.clone(),
+                    unit: t.unit.clone(),
+                    target: compact(t.target, 4),
+                    achieved: compact(t.achieved, 4),
+                    tolerance: compact(t.tolerance, 3),
+                    rel: if t.target != 0.0 {
+                        percent((t.achieved - t.target) / t.target, 1)
+                    } else {
+                        signed(t.achieved - t.target, 3)
+                    },
+                    hit: t.hit,
+                })
+                .collect(),
+            parameters: cal
+                .parameters
+                .iter()
+                .map(|p| ParameterRow {
+                    name: p.name.clone(),
+                    unit: p.unit.clone(),
+                    initial: compact(p.initial, 4),
+                    calibrated: compact(p.calibrated, 4),
+                    lower: opt(p.lower, |x| compact(x, 4)),
+                    upper: opt(p.upper, |x| compact(x, 4)),
+                })
+                .collect(),
+            objective_svg: figures.objective.clone(),
+        }
     });
 
     let toc = sections(input);
