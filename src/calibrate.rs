@@ -14,7 +14,10 @@
 //!    the best is moved to at once), Broyden updates after accepted steps, a fresh Jacobian
 //!    after two rejected steps; steps capped at a factor of 2. It stops when every target is
 //!    within tolerance, when two steps from a fresh Jacobian fail (the noise floor), when two
-//!    accepted steps gain under 2%, or at the iteration limit.
+//!    accepted steps gain under 2%, or at the iteration limit. A point whose simulation fails
+//!    (the engine goes unstable or refuses the setup) scores as failed: a step to it is
+//!    rejected, and a knob whose forward difference point failed is differenced backwards
+//!    (held for that Jacobian if that fails too); only a failed start point stops the search.
 //! 4. Optionally, and not validated yet (`calibration.coarse_scale`; off in the shipped config,
 //!    README), steps 1-3 run first on specimens
 //!    scaled down in size, an eighth of the cost at half size, against the same moduli and
@@ -334,8 +337,29 @@ pub struct Evaluation {
     pub values: Vec<f64>,
     /// The six simulated group means (SI), in the order of [`TARGET_NAMES`].
     pub sims: [f64; 6],
-    /// Sum of squared log residuals.
+    /// Sum of squared log residuals (infinite when a simulation failed).
     pub objective: f64,
+    /// The simulations of this point that failed (the engine went unstable or refused the
+    /// setup), one line each: the point is scored as failed, so a step to it is rejected,
+    /// rather than the calibration aborting.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub failures: Vec<String>,
+}
+
+impl Evaluation {
+    /// Whether every simulation of this point finished.
+    pub fn ok(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// What the calibration cache holds for one simulation: its (modulus, peak), or why it
+/// failed (an unstable run fails the same way when run again).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+enum SimRecord {
+    Done((f64, f64)),
+    Failed { failed: String },
 }
 
 /// What the calibration settings and the base config give before any simulation.
@@ -539,7 +563,14 @@ impl Problem {
             6,
             sims.iter()
                 .zip(self.targets.values.iter())
-                .map(|(s, t)| (s.max(1e-30) / t).ln()),
+                // A NaN mean (a failed simulation) stays NaN: `max` would make it 1e-30.
+                .map(|(s, t)| {
+                    if s.is_nan() {
+                        f64::NAN
+                    } else {
+                        (s.max(1e-30) / t).ln()
+                    }
+                }),
         )
     }
 
@@ -580,7 +611,7 @@ impl Problem {
                 (0..points.len()).flat_map(move |p| seeds.iter().map(move |s| (p, t, *s)))
             })
             .collect();
-        let out = longest_first(&jobs, |&(p, t, seed)| -> anyhow::Result<(f64, f64)> {
+        let out = longest_first(&jobs, |&(p, t, seed)| -> anyhow::Result<SimRecord> {
             let (test, angle) = tests[t];
             // Every simulation is kept as soon as it finishes, keyed by everything that
             // defines it, so an interrupted calibration resumes without redoing it.
@@ -599,20 +630,35 @@ impl Problem {
                 .join(format!("{}.json", &key[..24]));
             if let Some(r) = std::fs::read_to_string(&path)
                 .ok()
-                .and_then(|t| serde_json::from_str::<(f64, f64)>(&t).ok())
+                .and_then(|t| serde_json::from_str::<SimRecord>(&t).ok())
             {
                 bar.inc(1);
                 return Ok(r);
             }
-            let (o, _) = simulate(&studies[p], test, angle, true, seed, |_| {})
-                .with_context(|| format!("calibration: {test:?} at {angle} deg, seed {seed}"))?;
+            let r = match simulate(&studies[p], test, angle, true, seed, |_| {}) {
+                Ok((o, _)) => match (o.ucs, o.point_load) {
+                    (Some(u), _) => SimRecord::Done((u.e_tangent, u.ucs)),
+                    (_, Some(pl)) => SimRecord::Done((0.0, pl.peak_force)),
+                    _ => SimRecord::Done((f64::NAN, f64::NAN)),
+                },
+                // The engine failed at this point's values (went unstable, or refused the
+                // setup): the point is scored as failed and the search goes on.
+                Err(e) if e.downcast_ref::<crate::dem::SimError>().is_some() => SimRecord::Failed {
+                    failed: format!(
+                        "{test:?} at {angle} deg, seed {seed}, {}: {e:#}",
+                        self.specimen(test)
+                    ),
+                },
+                Err(e) => {
+                    return Err(e.context(format!(
+                        "calibration: {test:?} at {angle} deg, seed {seed}, {}, at {}",
+                        self.specimen(test),
+                        self.describe(&points[p])
+                    )))
+                }
+            };
             counter.fetch_add(1, Ordering::Relaxed);
             bar.inc(1);
-            let r = match (o.ucs, o.point_load) {
-                (Some(u), _) => (u.e_tangent, u.ucs),
-                (_, Some(pl)) => (0.0, pl.peak_force),
-                _ => (f64::NAN, f64::NAN),
-            };
             if let Some(dir) = path.parent() {
                 std::fs::create_dir_all(dir)?;
             }
@@ -620,8 +666,15 @@ impl Problem {
             Ok(r)
         });
         let mut sums = vec![[0.0f64; 6]; points.len()];
+        let mut failures = vec![Vec::new(); points.len()];
         for (&(p, t, _), r) in jobs.iter().zip(out) {
-            let (e, peak) = r?;
+            let (e, peak) = match r? {
+                SimRecord::Done(r) => r,
+                SimRecord::Failed { failed } => {
+                    failures[p].push(failed);
+                    (f64::NAN, f64::NAN)
+                }
+            };
             match t {
                 0 | 1 => {
                     let n = self.seeds.len() as f64;
@@ -634,19 +687,46 @@ impl Problem {
         Ok(points
             .iter()
             .zip(sums)
-            .map(|(v, sims)| {
-                let r = self.residuals(&sims);
-                Evaluation {
-                    values: v.clone(),
-                    sims,
-                    objective: if r.iter().all(|x| x.is_finite()) {
-                        r.norm_squared()
-                    } else {
-                        f64::INFINITY
-                    },
-                }
-            })
+            .zip(failures)
+            .map(|((v, sims), failures)| self.score(v.clone(), sims, failures))
             .collect())
+    }
+
+    /// A point's evaluation from its group means: the objective is infinite when a
+    /// simulation failed or a residual is not finite.
+    fn score(&self, values: Vec<f64>, sims: [f64; 6], failures: Vec<String>) -> Evaluation {
+        let r = self.residuals(&sims);
+        let objective = if failures.is_empty() && r.iter().all(|x| x.is_finite()) {
+            r.norm_squared()
+        } else {
+            f64::INFINITY
+        };
+        Evaluation {
+            values,
+            sims,
+            objective,
+            failures,
+        }
+    }
+
+    /// The knob values of a point, by name, for messages.
+    fn describe(&self, values: &[f64]) -> String {
+        self.knobs
+            .iter()
+            .zip(values)
+            .map(|(k, v)| format!("{} = {v:.6}", k.name()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The specimen size of a test, for messages.
+    fn specimen(&self, test: TestKind) -> String {
+        let s = &self.base.specimen;
+        let (w, h) = match test {
+            TestKind::Ucs => (s.ucs_width_mm, s.ucs_height_mm),
+            TestKind::PointLoad => (s.pl_width_mm, s.pl_height_mm),
+        };
+        format!("{w} x {h} mm specimen")
     }
 
     fn hits(&self, sims: &[f64; 6]) -> usize {
@@ -673,6 +753,9 @@ pub struct Outcome {
     /// Every evaluated point, in order (finite-difference points included).
     pub trace: Vec<Evaluation>,
     pub simulations: usize,
+    /// Simulations of the evaluated points that failed (those points scored as failed).
+    #[serde(default)]
+    pub failed_simulations: usize,
     pub wall_s: f64,
     /// Why the iteration stopped (each stage's reason when there are two).
     pub stop: String,
@@ -703,6 +786,9 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
                     "calibration: {:?} -> objective {:.5}",
                     x.values, x.objective
                 );
+                for f in &x.failures {
+                    eprintln!("calibration:   failed: {f}");
+                }
             }
         }
         trace.extend(e.iter().cloned());
@@ -757,6 +843,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         best,
         history,
         coarse_iterations,
+        failed_simulations: trace.iter().map(|e| e.failures.len()).sum(),
         trace,
         simulations: counter.load(Ordering::Relaxed),
         wall_s: t0.elapsed().as_secs_f64(),
@@ -781,6 +868,13 @@ fn search(
 ) -> anyhow::Result<Stage> {
     let n = problem.knobs.len();
     let mut best = eval(problem, &[x0])?.remove(0);
+    if !best.ok() {
+        bail!(
+            "calibration: the start point ({}) failed, so there is nothing to search from: {}",
+            problem.describe(&best.values),
+            best.failures.join("; ")
+        );
+    }
     let initial = best.clone();
     let mut history = vec![best.objective];
     let log = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|x| x.ln()));
@@ -883,11 +977,44 @@ fn search(
                 Some(c) => c.residuals(&evals.remove(0).sims),
                 None => r.clone(),
             };
+            if !r0.iter().all(|x| x.is_finite()) {
+                // The best point failed on the coarse specimens: measure at full size.
+                jac_on = None;
+                fresh = false;
+                history.push(best.objective);
+                status(it, &best);
+                continue;
+            }
+            // A knob whose forward point failed is differenced backwards; if that fails too,
+            // its column stays zero (the knob is held until the next Jacobian).
+            let failed: Vec<usize> = (0..n).filter(|&k| !evals[k].ok()).collect();
+            let backward = if failed.is_empty() {
+                Vec::new()
+            } else {
+                let points: Vec<Vec<f64>> = failed
+                    .iter()
+                    .map(|&k| {
+                        let mut xk = x.clone();
+                        xk[k] -= h;
+                        exp(&xk)
+                    })
+                    .collect();
+                eval(on, &points)?
+            };
             let mut j = DMatrix::zeros(6, n);
             for (k, e) in evals.iter().enumerate() {
                 let rk = on.residuals(&e.sims);
-                j.set_column(k, &((rk - &r0) / h));
+                if e.ok() && rk.iter().all(|x| x.is_finite()) {
+                    j.set_column(k, &((rk - &r0) / h));
+                }
             }
+            for (&k, e) in failed.iter().zip(&backward) {
+                let rk = on.residuals(&e.sims);
+                if e.ok() && rk.iter().all(|x| x.is_finite()) {
+                    j.set_column(k, &((&r0 - rk) / h));
+                }
+            }
+            evals.extend(backward);
             jac = Some(j);
             fresh = true;
             lambda = 1e-2;
@@ -991,7 +1118,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              same {} specimens and the point load on the same {} blocks (common random \
              numbers; every block kept, valid or not, without the ISRM retest, and stopped \
              at its through-going failure). {} simulations, {:.0} s on this machine; \
-             stopped: {}. {}",
+             stopped: {}. {}{}",
             out.knobs.len(),
             out.knobs
                 .iter()
@@ -1025,6 +1152,13 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             out.simulations,
             out.wall_s,
             out.stop,
+            match out.failed_simulations {
+                0 => String::new(),
+                k => format!(
+                    "{k} simulations failed (the engine went unstable or refused the setup): \
+                     their points were scored as failed and not stepped to. "
+                ),
+            },
             method_note
         ),
         parameters,
@@ -1264,6 +1398,122 @@ mod tests {
                 "{err}"
             );
         }
+    }
+
+    /// A synthetic calibration problem, linear in log space: the log residuals are
+    /// `A (ln x - ln x*)` with `x*` the config's knob values and `A` coupling the knobs in
+    /// pairs; every point with `fails(x)` fails as an unstable simulation does.
+    fn synthetic<'a>(
+        problem: &'a Problem,
+        fails: impl Fn(&[f64]) -> bool + 'a,
+    ) -> impl FnMut(&Problem, &[Vec<f64>]) -> anyhow::Result<Vec<Evaluation>> + 'a {
+        move |p: &Problem, points: &[Vec<f64>]| {
+            Ok(points
+                .iter()
+                .map(|v| {
+                    let d: Vec<f64> = v
+                        .iter()
+                        .zip(&problem.config_values)
+                        .map(|(x, s)| (x / s).ln())
+                        .collect();
+                    let mut sims = [0.0; 6];
+                    for k in 0..6 {
+                        let partner = k ^ 1;
+                        sims[k] = p.targets.values[k] * (d[k] + 0.2 * d[partner]).exp();
+                    }
+                    let failures = if fails(v) {
+                        vec![format!("PointLoad at 90 deg, seed 7: run became unstable")]
+                    } else {
+                        Vec::new()
+                    };
+                    p.score(v.clone(), sims, failures)
+                })
+                .collect())
+        }
+    }
+
+    #[test]
+    fn a_failed_simulation_is_a_rejected_point_and_the_search_goes_around_it() {
+        let (_, problem) = problem();
+        let star = problem.config_values.clone();
+        // Start off the solution with mean errors of zero (so the similarity steps are
+        // skipped) and the matrix modulus just below a region where every simulation fails:
+        // its forward difference point (x 1.16) lies in it.
+        let d: [f64; 6] = [0.3, -0.3, 0.2, -0.2, 0.1, -0.1];
+        let x0: Vec<f64> = star.iter().zip(d).map(|(s, d)| s * d.exp()).collect();
+        let limit = star[0] * 0.35f64.exp();
+        let met = std::cell::Cell::new(0);
+        let mut eval = synthetic(&problem, |v| {
+            let fails = v[0] > limit;
+            met.set(met.get() + usize::from(fails));
+            fails
+        });
+        let stage = search(
+            &problem,
+            None,
+            x0,
+            None,
+            8,
+            "",
+            &mut eval,
+            &ProgressBar::hidden(),
+        )
+        .expect("a failed difference point does not abort the search");
+        assert!(stage.best.ok());
+        assert_eq!(stage.stop, "every target within tolerance");
+        for (k, (x, s)) in stage.best.values.iter().zip(&star).enumerate() {
+            assert!((x / s - 1.0).abs() < 0.02, "knob {k}: {x} vs {s}");
+        }
+        assert!(met.get() >= 1, "the search met the failing region");
+    }
+
+    #[test]
+    fn a_failed_point_scores_infinite_and_a_failed_start_is_a_clear_error() {
+        let (_, problem) = problem();
+        let e = problem.score(
+            problem.config_values.clone(),
+            [f64::NAN; 6],
+            vec!["Ucs at 90 deg, seed 3: unstable".into()],
+        );
+        assert!(!e.ok() && e.objective == f64::INFINITY);
+        // A NaN group mean alone (no failure recorded) is not scored as a near-zero one.
+        let mut sims = problem.targets.values;
+        sims[0] = f64::NAN;
+        let e = problem.score(problem.config_values.clone(), sims, Vec::new());
+        assert_eq!(e.objective, f64::INFINITY);
+
+        let mut eval = synthetic(&problem, |_| true);
+        let err = search(
+            &problem,
+            None,
+            problem.config_values.clone(),
+            None,
+            4,
+            "",
+            &mut eval,
+            &ProgressBar::hidden(),
+        )
+        .err()
+        .expect("nothing to search from")
+        .to_string();
+        assert!(
+            err.contains("start point")
+                && err.contains("matrix.emod_gpa = ")
+                && err.contains("seed 7: run became unstable"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_simulation_cache_reads_old_results_and_failures() {
+        let done: SimRecord = serde_json::from_str("[5.0e9,1.25e7]").unwrap();
+        assert!(matches!(done, SimRecord::Done((e, p)) if e == 5.0e9 && p == 1.25e7));
+        let text = serde_json::to_string(&SimRecord::Failed {
+            failed: "unstable".into(),
+        })
+        .unwrap();
+        let back: SimRecord = serde_json::from_str(&text).unwrap();
+        assert!(matches!(back, SimRecord::Failed { failed } if failed == "unstable"));
     }
 
     #[test]
