@@ -178,9 +178,8 @@ pub fn pack(g: &GenesisParams, sim: SimParams) -> Result<(World, GenesisReport),
     // floater is grown until its third-nearest neighbour is within the bonding gap, or removed
     // if that needs more than 40% growth.
     let mut removed = remove_floaters(&mut w, gap);
-    let solid_now = solid_area(&w);
-    w.scale_radii((solid / solid_now).sqrt());
-    w.invalidate();
+    let factor = (solid / solid_area(&w)).sqrt();
+    steps += regrow(&mut w, factor)?;
     steps += settle(&mut w, 1e-3, 5000)?;
     let (fixed, dropped) = fix_floaters_in_place(&mut w, gap, 0.4);
     removed += dropped;
@@ -242,6 +241,32 @@ fn install_stress(w: &mut World, g: &GenesisParams, windows: usize) -> Result<u6
         w.scale_radii(1.0 + d);
     }
     Ok(steps)
+}
+
+/// Grows every radius by `factor` (the growth back to the target porosity after floaters were
+/// removed): at once when it is at most 5%, otherwise in increments of at most 1% with 100
+/// steps of relaxation after each, as the expansion does. The shipped specimens need 0.998 to
+/// 1.023 (seeds 1-8, UCS and point load) and grow at once, as they always did. A small packing
+/// can lose a third of its discs to the floater cascade (76 discs in a 16 mm vessel lost 27
+/// and needed 23%): grown at once, its discs overlapped so far that the first step blew it
+/// apart ("would move 3.0e-4 m in one step"), which failed a calibration. (In 5% increments it
+/// packed, but at porosity 0.29: the floater fix then dropped 10 more discs.)
+fn regrow(w: &mut World, factor: f64) -> Result<u64, SimError> {
+    const AT_ONCE: f64 = 1.05;
+    const INCREMENT: f64 = 1.01;
+    if factor <= AT_ONCE {
+        w.scale_radii(factor);
+        w.invalidate();
+        return Ok(0);
+    }
+    let increments = (factor.ln() / INCREMENT.ln()).ceil();
+    let growth = factor.powf(1.0 / increments);
+    for _ in 0..increments as usize {
+        w.scale_radii(growth);
+        w.invalidate();
+        w.run(100)?;
+    }
+    Ok(100 * increments as u64)
 }
 
 fn mean_radius(w: &World) -> f64 {

@@ -71,6 +71,32 @@ fn genesis_reaches_target_porosity_and_leaves_no_floaters() {
     }
 }
 
+/// A small vessel (16 x 16 mm, 76 discs of the shipped sizes, the coarse point-load block of
+/// the two-stage calibration test) whose floater cascade removes a third of the discs, so that
+/// the growth back to the target porosity is 23%: grown at once, the packing blew apart on
+/// the next step (a disc "would move 3.0e-4 m in one step") and failed a calibration. Grown
+/// in steps it packs, at the target porosity and without floaters.
+#[test]
+fn a_small_vessel_that_loses_a_third_of_its_discs_to_floaters_still_packs() {
+    let s = study("small-genesis");
+    let g = s.genesis([0.016, 0.016], 4_981_765_479_354_750_792);
+    let (w, rep) = pack(&g, s.sim).expect("packs without blowing up");
+    assert!(
+        rep.floaters_removed >= 20,
+        "the cascade this test is about: {} removed",
+        rep.floaters_removed
+    );
+    assert!(
+        (rep.porosity - g.porosity).abs() < 0.01,
+        "porosity {} vs target {}",
+        rep.porosity,
+        g.porosity
+    );
+    let gap = g.bond_gap_ratio * w.particles.radius.iter().sum::<f64>() / w.particles.len() as f64;
+    let floaters = w.neighbour_counts(gap).iter().filter(|&&c| c < 3).count();
+    assert_eq!(floaters, 0);
+}
+
 #[test]
 fn smooth_joints_go_exactly_to_contacts_that_cross_a_plane() {
     let s = study("lamination");
