@@ -244,15 +244,18 @@ fn install_stress(w: &mut World, g: &GenesisParams, windows: usize) -> Result<u6
 }
 
 /// Grows every radius by `factor` (the growth back to the target porosity after floaters were
-/// removed): at once when it is at most 5%, otherwise in increments of at most 1% with 100
-/// steps of relaxation after each, as the expansion does. The shipped specimens need 0.998 to
-/// 1.023 (seeds 1-8, UCS and point load) and grow at once, as they always did. A small packing
-/// can lose a third of its discs to the floater cascade (76 discs in a 16 mm vessel lost 27
-/// and needed 23%): grown at once, its discs overlapped so far that the first step blew it
-/// apart ("would move 3.0e-4 m in one step"), which failed a calibration. (In 5% increments it
-/// packed, but at porosity 0.29: the floater fix then dropped 10 more discs.)
+/// removed): at once when it is at most 10%, otherwise in increments of at most 1% with 100
+/// steps of relaxation after each, as the expansion does. Grown at once, every packing seen
+/// up to 7.8% was stable: the shipped specimens need 0.998 to 1.023 (seeds 1-8, UCS and point
+/// load), the 20 mm blocks of tests/calibration.rs 1.058 and 1.078. A 16 mm block that lost 27
+/// of its 76 discs to the floater cascade needed 23%: grown at once, its discs overlapped so
+/// far that the first step blew it apart ("would move 3.0e-4 m in one step"), which failed a
+/// calibration. Incremental growth is not the better rule below that: with 5% as the limit,
+/// the 20 mm block at 1.078 ended at porosity 0.258 (target 0.19) instead, and the recovery
+/// test on it failed (matrix modulus 50.7 against 30 GPa). With 5% increments the 16 mm block
+/// packed at porosity 0.29; with 1% increments at 0.183.
 fn regrow(w: &mut World, factor: f64) -> Result<u64, SimError> {
-    const AT_ONCE: f64 = 1.05;
+    const AT_ONCE: f64 = 1.10;
     const INCREMENT: f64 = 1.01;
     if factor <= AT_ONCE {
         w.scale_radii(factor);
