@@ -1,10 +1,10 @@
 //! The virtual laboratory: genesis, lamination, UCS and point-load tests.
 
 use shale_dem::config::{RawConfig, Study};
-use shale_dem::dem::{Law, SimParams};
+use shale_dem::dem::{Law, SimParams, World};
 use shale_dem::lab::{run_point_load, run_ucs};
 use shale_dem::specimen::build::build;
-use shale_dem::specimen::{bond, pack, BondSpec};
+use shale_dem::specimen::{bond, pack, BondSpec, GenesisParams, GenesisReport};
 use std::path::Path;
 
 /// The shipped study with its own cache folder.
@@ -26,25 +26,15 @@ fn genesis_reaches_target_porosity_and_leaves_no_floaters() {
     for seed in [1, 2] {
         let g = s.genesis([0.04, 0.06], seed);
         let (w, rep) = pack(&g, SimParams::default()).unwrap();
-        // PFC's porosity (sum of disc areas) within 1% of the target, and the union of the
-        // discs (overlaps counted once) within 1.5%: the overlaps stay small.
-        assert!(
-            (rep.porosity - g.porosity).abs() < 0.01,
-            "porosity {} vs target {}",
-            rep.porosity,
-            g.porosity
-        );
+        // PFC's porosity (sum of disc areas) within 1% of the target, no floaters, and the
+        // union of the discs (overlaps counted once) within 1.5%: the overlaps stay small.
+        assert_packed(&w, &rep, &g);
         assert!(
             (rep.porosity_union - g.porosity).abs() < 0.015,
             "union porosity {} vs target {}",
             rep.porosity_union,
             g.porosity
         );
-        let gap =
-            g.bond_gap_ratio * w.particles.radius.iter().sum::<f64>() / w.particles.len() as f64;
-        let counts = w.neighbour_counts(gap);
-        let floaters = counts.iter().filter(|&&c| c < 3).count();
-        assert_eq!(floaters, 0, "discs with fewer than 3 bonding neighbours");
         assert!(rep.coordination > 3.0);
         // Flat faces: no disc sticks out of the vessel, and the discs flush with the top and
         // bottom faces (within 1 nm) cover at least half of each face's width.
@@ -86,6 +76,12 @@ fn a_small_vessel_that_loses_a_third_of_its_discs_to_floaters_still_packs() {
         "the cascade this test is about: {} removed",
         rep.floaters_removed
     );
+    assert_packed(&w, &rep, &g);
+}
+
+/// PFC's porosity (sum of disc areas) within 1% of the target, and no floaters (every disc
+/// has at least 3 neighbours within the bonding gap).
+fn assert_packed(w: &World, rep: &GenesisReport, g: &GenesisParams) {
     assert!(
         (rep.porosity - g.porosity).abs() < 0.01,
         "porosity {} vs target {}",
@@ -94,7 +90,7 @@ fn a_small_vessel_that_loses_a_third_of_its_discs_to_floaters_still_packs() {
     );
     let gap = g.bond_gap_ratio * w.particles.radius.iter().sum::<f64>() / w.particles.len() as f64;
     let floaters = w.neighbour_counts(gap).iter().filter(|&&c| c < 3).count();
-    assert_eq!(floaters, 0);
+    assert_eq!(floaters, 0, "discs with fewer than 3 bonding neighbours");
 }
 
 #[test]
