@@ -51,7 +51,18 @@ fn small_truth() -> (RawConfig, PathBuf) {
 
 #[test]
 fn calibration_recovers_the_parameters_behind_synthetic_targets() {
-    recovers(None, 4);
+    recovers(1, None, 4);
+}
+
+/// The same recovery with two specimens per test (the shipped `seeds`) instead of one. It
+/// fails today (3.5 min): the search stops at the noise floor at an objective of 0.313 (the
+/// truth scores 0) with the matrix modulus 39.1 against 30 GPa, the joint stiffness -17%, the
+/// matrix cohesion -43% and the joint tensile strength +71%. So the one-seed pass above is
+/// not evidence that the method recovers parameters in general. Run it with `-- --ignored`.
+#[test]
+#[ignore = "fails: stalls at objective 0.313, modulus +30% (README)"]
+fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthetic_targets() {
+    recovers(2, None, 4);
 }
 
 /// The two-stage calibration (`calibration.coarse_scale`, not shipped: README): a coarse
@@ -63,7 +74,7 @@ fn calibration_recovers_the_parameters_behind_synthetic_targets() {
 #[test]
 #[ignore = "fails: the matrix cohesion 6.0% off in two stages (README)"]
 fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
-    let out = recovers(Some(0.8), 16);
+    let out = recovers(1, Some(0.8), 16);
     // Both stages ran, and the answer is the full-size stage's.
     assert!(
         out.coarse_iterations >= 2 && out.history.len() > out.coarse_iterations,
@@ -73,9 +84,9 @@ fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
     );
 }
 
-/// Recovers the truth of [`small_truth`] from its own targets, in one stage (`coarse: None`)
-/// or in two; returns the outcome.
-fn recovers(coarse: Option<f64>, fine_iterations: usize) -> Outcome {
+/// Recovers the truth of [`small_truth`] from its own targets on `n_seeds` specimens per test,
+/// in one stage (`coarse: None`) or in two; returns the outcome.
+fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outcome {
     let (truth, path) = small_truth();
     let knobs = vec![
         Knob::MatrixEmod,
@@ -83,7 +94,7 @@ fn recovers(coarse: Option<f64>, fine_iterations: usize) -> Outcome {
         Knob::MatrixCohesion,
         Knob::JointTensile,
     ];
-    let seeds = calibration_seeds(7, 1);
+    let seeds = calibration_seeds(7, n_seeds);
     let true_values: Vec<f64> = knobs.iter().map(|k| k.get(&truth)).collect();
     // Synthetic targets: what the true parameters give on the calibration specimens.
     let probe = Problem {
