@@ -985,9 +985,12 @@ fn search(
                 status(it, &best);
                 continue;
             }
-            // A knob whose forward point failed is differenced backwards; if that fails too,
-            // its column stays zero (the knob is held until the next Jacobian).
-            let failed: Vec<usize> = (0..n).filter(|&k| !evals[k].ok()).collect();
+            // A knob whose forward point failed (or scored no finite residuals: `score` makes
+            // either an infinite objective) is differenced backwards; if that fails too, its
+            // column stays zero (the knob is held until the next Jacobian).
+            let failed: Vec<usize> = (0..n)
+                .filter(|&k| !evals[k].objective.is_finite())
+                .collect();
             let backward = if failed.is_empty() {
                 Vec::new()
             } else {
@@ -1002,16 +1005,11 @@ fn search(
                 eval(on, &points)?
             };
             let mut j = DMatrix::zeros(6, n);
-            for (k, e) in evals.iter().enumerate() {
-                let rk = on.residuals(&e.sims);
-                if e.ok() && rk.iter().all(|x| x.is_finite()) {
-                    j.set_column(k, &((rk - &r0) / h));
-                }
-            }
-            for (&k, e) in failed.iter().zip(&backward) {
-                let rk = on.residuals(&e.sims);
-                if e.ok() && rk.iter().all(|x| x.is_finite()) {
-                    j.set_column(k, &((&r0 - rk) / h));
+            let forward = evals.iter().enumerate().map(|(k, e)| (k, e, 1.0));
+            let back = failed.iter().zip(&backward).map(|(&k, e)| (k, e, -1.0));
+            for (k, e, sign) in forward.chain(back) {
+                if e.objective.is_finite() {
+                    j.set_column(k, &((on.residuals(&e.sims) - &r0) * (sign / h)));
                 }
             }
             evals.extend(backward);
@@ -1422,7 +1420,7 @@ mod tests {
                         sims[k] = p.targets.values[k] * (d[k] + 0.2 * d[partner]).exp();
                     }
                     let failures = if fails(v) {
-                        vec![format!("PointLoad at 90 deg, seed 7: run became unstable")]
+                        vec!["PointLoad at 90 deg, seed 7: run became unstable".to_string()]
                     } else {
                         Vec::new()
                     };

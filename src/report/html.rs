@@ -191,14 +191,17 @@ struct ParameterRow {
     upper: String,
 }
 
-/// The first and last objective of a calibration's coarse or full-size iterations.
-fn first_last(cal: &Calibration, coarse: bool) -> (String, String) {
-    let mut it = cal.iterations.iter().filter(|i| i.coarse == coarse);
-    let first = it.next();
-    let last = it.next_back().or(first);
+/// How many of a calibration's iterations are coarse (or full-size), and their first and
+/// last objective.
+fn stage(cal: &Calibration, coarse: bool) -> (usize, String, String) {
+    let its: Vec<&CalibrationIteration> = cal
+        .iterations
+        .iter()
+        .filter(|i| i.coarse == coarse)
+        .collect();
     let text =
-        |i: Option<&CalibrationIteration>| i.map(|i| sig(i.objective, 3)).unwrap_or_default();
-    (text(first), text(last))
+        |i: Option<&&CalibrationIteration>| i.map(|i| sig(i.objective, 3)).unwrap_or_default();
+    (its.len(), text(its.first()), text(its.last()))
 }
 
 #[derive(Serialize)]
@@ -762,16 +765,16 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         .collect();
 
     let calibration = input.calibration.as_ref().map(|cal| {
-        let (objective_first, objective_last) = first_last(cal, false);
-        let (coarse_first, coarse_last) = first_last(cal, true);
+        let (iterations, objective_first, objective_last) = stage(cal, false);
+        let (coarse_iterations, coarse_first, coarse_last) = stage(cal, true);
         CalibrationView {
             method: cal.method.clone(),
             hits: cal.targets.iter().filter(|t| t.hit).count(),
             n_targets: cal.targets.len(),
-            iterations: cal.iterations.iter().filter(|i| !i.coarse).count(),
+            iterations,
             objective_first,
             objective_last,
-            coarse_iterations: cal.iterations.iter().filter(|i| i.coarse).count(),
+            coarse_iterations,
             coarse_first,
             coarse_last,
             targets: cal
