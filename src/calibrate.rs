@@ -3,21 +3,29 @@
 //! orientation), replacing the paper's trial and error by a method.
 //!
 //! The method works in log space on the chosen knobs (positive micro-parameters):
+//! 0. The stiffness stage (PFC practice: stiffness to the moduli first): steps 1-3 below on
+//!    the stiffness knobs alone against the two moduli alone, the strengths held at their
+//!    start values ([`Problem::stiffness_stage`]). The moduli are smooth functions of the
+//!    stiffnesses and barely depend on the strengths; the peaks are noisy (a packing takes
+//!    another failure path between nearby parameter points), and fitted together from the
+//!    start the stiffness knobs absorbed that noise. Then steps 1-3 on every knob against
+//!    every target, from where it ended.
 //! 1. Evaluate the start point (the config's `[matrix]` and `[lamination]`).
 //! 2. Similarity steps. A bonded packing with linear contacts is self-similar: scaling every
 //!    stiffness by k scales the moduli by k and leaves the peaks alone; scaling every strength
 //!    by s scales the peaks by s (in the quasi-static limit). So the stiffness knobs move
 //!    together by the mean log error of the moduli, the strength knobs by that of the peaks;
 //!    repeated once while it helps.
-//! 3. Levenberg-Marquardt on the log residuals r = ln(sim / target), Jacobian by forward
-//!    differences (one evaluation per knob, all in parallel; a difference point better than
+//! 3. Levenberg-Marquardt on the log residuals r = ln(sim / target), Jacobian by central
+//!    differences (two evaluations per knob, all in parallel; a difference point better than
 //!    the best is moved to at once), Broyden updates after accepted steps, a fresh Jacobian
 //!    after two rejected steps; steps capped at a factor of 2. It stops when every target is
 //!    within tolerance, when two steps from a fresh Jacobian fail (the noise floor), when two
 //!    accepted steps gain under 2%, or at the iteration limit. A point whose simulation fails
 //!    (the engine goes unstable or refuses the setup) scores as failed: a step to it is
-//!    rejected, and a knob whose forward difference point failed is differenced backwards
-//!    (held for that Jacobian if that fails too); only a failed start point stops the search.
+//!    rejected, and a knob with a failed difference point is differenced one-sidedly from the
+//!    best point (held for that Jacobian if both of its points failed); only a failed start
+//!    point stops the search.
 //! 4. Optionally, and not validated yet (`calibration.coarse_scale`; off in the shipped config,
 //!    README), steps 1-3 run first on specimens
 //!    scaled down in size, an eighth of the cost at half size, against the same moduli and
@@ -385,6 +393,9 @@ pub struct Problem {
     pub coarse_scale: Option<f64>,
     /// The full-size stage's iteration limit after a coarse stage.
     pub fine_iterations: usize,
+    /// Which of the six targets ([`TARGET_NAMES`] order) the objective counts: all of them,
+    /// but the two moduli alone in the stiffness stage ([`Problem::stiffness_stage`]).
+    pub fitted: [bool; 6],
 }
 
 /// Ends every calibration point-load simulation once its failure force is settled, so that
@@ -482,6 +493,7 @@ impl Problem {
             targets: Targets::from_lab(lab)?,
             tolerance: c.tolerance,
             max_iterations: c.max_iterations,
+            fitted: [true; 6],
         })
     }
 
@@ -558,14 +570,58 @@ impl Problem {
         raw
     }
 
+    /// The stiffness stage: the stiffness knobs alone, fitted to the two moduli alone, the
+    /// other knobs held at the base config's values. PFC practice, and what the targets'
+    /// noise asks for: the moduli are smooth functions of the stiffnesses and barely depend
+    /// on the strengths (a modulus at half the peak is nearly elastic), while each peak jumps
+    /// between nearby parameter points where a packing takes another failure path. Fitted
+    /// together from the start, the stiffness knobs absorb that noise (tests/calibration.rs
+    /// stalled with the matrix modulus 30-45% off while the moduli alone pinned it within
+    /// 2%). `None` when the knobs are all stiffnesses or none are.
+    pub fn stiffness_stage(&self) -> Option<Problem> {
+        let stiff: Vec<Knob> = self
+            .knobs
+            .iter()
+            .copied()
+            .filter(|k| k.is_stiffness())
+            .collect();
+        if stiff.is_empty() || stiff.len() == self.knobs.len() {
+            return None;
+        }
+        let mut p = self.clone();
+        p.knobs = stiff;
+        p.fitted = [true, true, false, false, false, false];
+        Some(p)
+    }
+
+    /// The full knob values of a point of `sub` (a stage of this problem that may vary fewer
+    /// knobs): the knobs it varies from `values`, the others from its base config.
+    fn values_of(&self, sub: &Problem, values: &[f64]) -> Vec<f64> {
+        self.knobs
+            .iter()
+            .map(|k| match sub.knobs.iter().position(|s| s == k) {
+                Some(i) => values[i],
+                None => k.get(&sub.base),
+            })
+            .collect()
+    }
+
+    /// How many targets the objective counts.
+    fn n_fitted(&self) -> usize {
+        self.fitted.iter().filter(|f| **f).count()
+    }
+
     fn residuals(&self, sims: &[f64; 6]) -> DVector<f64> {
         DVector::from_iterator(
             6,
             sims.iter()
                 .zip(self.targets.values.iter())
+                .zip(self.fitted)
                 // A NaN mean (a failed simulation) stays NaN: `max` would make it 1e-30.
-                .map(|(s, t)| {
-                    if s.is_nan() {
+                .map(|((s, t), fitted)| {
+                    if !fitted {
+                        0.0
+                    } else if s.is_nan() {
                         f64::NAN
                     } else {
                         (s.max(1e-30) / t).ln()
@@ -637,7 +693,7 @@ impl Problem {
             }
             let r = match simulate(&studies[p], test, angle, true, seed, |_| {}) {
                 Ok((o, _)) => match (o.ucs, o.point_load) {
-                    (Some(u), _) => SimRecord::Done((u.e_tangent, u.ucs)),
+                    (Some(u), _) => SimRecord::Done((u.modulus(), u.ucs)),
                     (_, Some(pl)) => SimRecord::Done((0.0, pl.peak_force)),
                     _ => SimRecord::Done((f64::NAN, f64::NAN)),
                 },
@@ -732,7 +788,8 @@ impl Problem {
     fn hits(&self, sims: &[f64; 6]) -> usize {
         sims.iter()
             .zip(self.targets.values.iter())
-            .filter(|(s, t)| ((*s - *t) / *t).abs() <= self.tolerance)
+            .zip(self.fitted)
+            .filter(|((s, t), fitted)| *fitted && ((*s - *t) / *t).abs() <= self.tolerance)
             .count()
     }
 }
@@ -750,6 +807,10 @@ pub struct Outcome {
     pub history: Vec<f64>,
     /// How many entries of `history` are the coarse stage's (0: one stage at full size).
     pub coarse_iterations: usize,
+    /// Iterations of the stiffness stage, which `history` does not show (its objective counts
+    /// the two moduli alone); 0: no stiffness stage.
+    #[serde(default)]
+    pub stiffness_iterations: usize,
     /// Every evaluated point, in order (finite-difference points included).
     pub trace: Vec<Evaluation>,
     pub simulations: usize,
@@ -791,8 +852,33 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
                 }
             }
         }
-        trace.extend(e.iter().cloned());
+        // The trace holds every knob's value, those a stage holds fixed included.
+        trace.extend(e.iter().map(|x| Evaluation {
+            values: problem.values_of(p, &x.values),
+            ..x.clone()
+        }));
         Ok(e)
+    };
+    // The stiffness stage first, on the specimens of the first stage.
+    let first = problem
+        .coarse_scale
+        .map_or_else(|| problem.clone(), |s| problem.scaled(s));
+    let (x0, stiffness) = match first.stiffness_stage() {
+        Some(sp) => {
+            let xs: Vec<f64> = sp.knobs.iter().map(|k| k.get(&sp.base)).collect();
+            let st = search(
+                &sp,
+                None,
+                xs,
+                None,
+                problem.max_iterations,
+                "stiffness ",
+                &mut eval,
+                bar,
+            )?;
+            (problem.values_of(&sp, &st.best.values), Some((sp, st)))
+        }
+        None => (x0, None),
     };
     let (initial, best, history, coarse_iterations, stop) = match problem.coarse_scale {
         None => {
@@ -837,12 +923,31 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             (first.initial, second.best, history, n, stop)
         }
     };
+    // The start point is the stiffness stage's, scored on every target.
+    let (initial, stiffness_iterations, stop) = match stiffness {
+        Some((sp, st)) => {
+            let on = if coarse_iterations > 0 {
+                &first
+            } else {
+                problem
+            };
+            let i = st.initial;
+            let values = problem.values_of(&sp, &i.values);
+            (
+                on.score(values, i.sims, i.failures),
+                st.history.len(),
+                format!("stiffness stage: {}; then: {stop}", st.stop),
+            )
+        }
+        None => (initial, 0, stop),
+    };
     Ok(Outcome {
         knobs: problem.knobs.clone(),
         initial,
         best,
         history,
         coarse_iterations,
+        stiffness_iterations,
         failed_simulations: trace.iter().map(|e| e.failures.len()).sum(),
         trace,
         simulations: counter.load(Ordering::Relaxed),
@@ -881,9 +986,10 @@ fn search(
     let exp = |v: &DVector<f64>| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
     let status = |it: usize, e: &Evaluation| {
         bar.set_message(format!(
-            "{label}iteration {it}: objective {:.4}, {}/6 targets within {:.0}%",
+            "{label}iteration {it}: objective {:.4}, {}/{} targets within {:.0}%",
             e.objective,
             problem.hits(&e.sims),
+            problem.n_fitted(),
             100.0 * problem.tolerance
         ))
     };
@@ -913,7 +1019,7 @@ fn search(
     history.push(best.objective);
     status(1, &best);
 
-    // Levenberg-Marquardt with a forward-difference Jacobian and Broyden updates.
+    // Levenberg-Marquardt with a central-difference Jacobian and Broyden updates.
     let h = 0.15f64;
     let mut jac = jac0;
     let mut lambda = 1e-2;
@@ -928,7 +1034,7 @@ fn search(
     // guides the steps, here once it does not.
     let mut jac_on = jac_on;
     for it in 2..=max_iterations.max(1) {
-        if problem.hits(&best.sims) == 6 {
+        if problem.hits(&best.sims) == problem.n_fitted() {
             stop = "every target within tolerance".to_string();
             break;
         }
@@ -958,16 +1064,24 @@ fn search(
         let x = log(&best.values);
         let r = problem.residuals(&best.sims);
         if jac.is_none() || (rejected >= 2 && !fresh) {
-            let mut points: Vec<Vec<f64>> = (0..n)
-                .map(|k| {
-                    let mut xk = x.clone();
-                    xk[k] += h;
-                    exp(&xk)
-                })
-                .collect();
+            // Central differences: the forward and the backward point of every knob, in one
+            // batch. On a noisy objective a forward difference alone reads the noise of two
+            // points as a slope over h; the central one reads it over 2h and cancels the
+            // curvature, and either point is a candidate step. tests/calibration.rs with two
+            // specimens per test stopped at objective 0.173 (cohesion 35% off) when the step
+            // from its forward-difference Jacobian scored 0.50 and the next 0.49; from the
+            // central one the step went from 0.190 to 0.048, and the search on to 0.0013.
+            let mut points: Vec<Vec<f64>> = Vec::with_capacity(2 * n + 1);
             // On other specimens the differences are taken from the point evaluated there.
             if jac_on.is_some() {
-                points.insert(0, best.values.clone());
+                points.push(best.values.clone());
+            }
+            for sign in [1.0, -1.0] {
+                for k in 0..n {
+                    let mut xk = x.clone();
+                    xk[k] += sign * h;
+                    points.push(exp(&xk));
+                }
             }
             // Differences of residuals against the targets of the specimens they ran on
             // (the coarse problem's point-load targets are scaled).
@@ -985,34 +1099,7 @@ fn search(
                 status(it, &best);
                 continue;
             }
-            // A knob whose forward point failed (or scored no finite residuals: `score` makes
-            // either an infinite objective) is differenced backwards; if that fails too, its
-            // column stays zero (the knob is held until the next Jacobian).
-            let failed: Vec<usize> = (0..n)
-                .filter(|&k| !evals[k].objective.is_finite())
-                .collect();
-            let backward = if failed.is_empty() {
-                Vec::new()
-            } else {
-                let points: Vec<Vec<f64>> = failed
-                    .iter()
-                    .map(|&k| {
-                        let mut xk = x.clone();
-                        xk[k] -= h;
-                        exp(&xk)
-                    })
-                    .collect();
-                eval(on, &points)?
-            };
-            let mut j = DMatrix::zeros(6, n);
-            let forward = evals.iter().enumerate().map(|(k, e)| (k, e, 1.0));
-            let back = failed.iter().zip(&backward).map(|(&k, e)| (k, e, -1.0));
-            for (k, e, sign) in forward.chain(back) {
-                if e.objective.is_finite() {
-                    j.set_column(k, &((on.residuals(&e.sims) - &r0) * (sign / h)));
-                }
-            }
-            evals.extend(backward);
+            let j = central_jacobian(on, &r0, &evals, h);
             jac = Some(j);
             fresh = true;
             lambda = 1e-2;
@@ -1076,6 +1163,28 @@ fn search(
     })
 }
 
+/// The Jacobian (log residuals by log knobs) at a point with residuals `r0` from its
+/// difference points on `on`'s specimens: `evals` holds the forward point of every knob
+/// (log step `+h`), then the backward ones (`-h`). A point that failed (or scored no finite
+/// residuals: `score` makes either an infinite objective) leaves a one-sided difference from
+/// `r0`; if both of a knob's points failed, its column stays zero (the knob is held until the
+/// next Jacobian).
+fn central_jacobian(on: &Problem, r0: &DVector<f64>, evals: &[Evaluation], h: f64) -> DMatrix<f64> {
+    let n = evals.len() / 2;
+    let usable = |e: &Evaluation| e.objective.is_finite().then(|| on.residuals(&e.sims));
+    let mut j = DMatrix::zeros(r0.len(), n);
+    for k in 0..n {
+        let column = match (usable(&evals[k]), usable(&evals[n + k])) {
+            (Some(f), Some(b)) => (f - b) / (2.0 * h),
+            (Some(f), None) => (f - r0) / h,
+            (None, Some(b)) => (r0 - b) / h,
+            (None, None) => continue,
+        };
+        j.set_column(k, &column);
+    }
+    j
+}
+
 /// The report's view of a calibration.
 pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Calibration {
     let parameters = out
@@ -1110,8 +1219,8 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
     Calibration {
         method: format!(
             "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
-             similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
-             mean peak error), then Levenberg-Marquardt with a forward-difference Jacobian and \
+             {}similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
+             mean peak error), then Levenberg-Marquardt with a central-difference Jacobian and \
              Broyden updates. {}{}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
              numbers; every block kept, valid or not, without the ISRM retest, and stopped \
@@ -1123,6 +1232,17 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 .map(|k| k.name())
                 .collect::<Vec<_>>()
                 .join(", "),
+            if out.stiffness_iterations > 0 {
+                format!(
+                    "first the stiffness knobs alone against the two moduli alone ({} \
+                     iterations, the strengths held at their start values: the moduli barely \
+                     depend on the strengths, and the peaks are noisy), then every knob against \
+                     every target: ",
+                    out.stiffness_iterations
+                )
+            } else {
+                String::new()
+            },
             match problem.coarse_scale {
                 Some(s) => format!(
                     "In two stages: first on specimens {:.0}% of the size (point-load force \
@@ -1284,6 +1404,10 @@ pub fn run(
     }
     let per_eval = 2 * (problem.seeds.len() + problem.point_load_seeds.len());
     let mut estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
+    if let Some(sp) = problem.stiffness_stage() {
+        // The stiffness stage: its start, similarity steps, one Jacobian and a few steps.
+        estimate += per_eval * (2 + sp.knobs.len() + 3);
+    }
     if problem.coarse_scale.is_some() {
         // The full-size stage: its start, similarity steps and iterations (a coarse
         // simulation counts as one, as it does in the bar).
@@ -1463,6 +1587,130 @@ mod tests {
             assert!((x / s - 1.0).abs() < 0.02, "knob {k}: {x} vs {s}");
         }
         assert!(met.get() >= 1, "the search met the failing region");
+    }
+
+    #[test]
+    fn the_jacobian_is_exact_on_quadratic_residuals_and_one_sided_around_a_failed_point() {
+        let (_, problem) = problem();
+        let t = problem.targets.values;
+        let h = 0.15;
+        // Log residuals quadratic in the log step of knob 0 (r_i = a_i d + c_i d^2 for the
+        // first two targets, zero for the rest), around a point at d0 = 0.2: the central
+        // difference is the exact derivative a_i + 2 c_i d0; a forward one would be off by
+        // c_i h.
+        let (a, c, d0) = ([0.8, -0.3], [1.5, 0.7], 0.2);
+        let point = |d: f64, failed: bool| {
+            let mut sims = t;
+            for i in 0..2 {
+                sims[i] = t[i] * (a[i] * d + c[i] * d * d).exp();
+            }
+            let failures = if failed {
+                vec!["unstable".to_string()]
+            } else {
+                Vec::new()
+            };
+            problem.score(vec![], sims, failures)
+        };
+        let r0 = problem.residuals(&point(d0, false).sims);
+        let ok = point(d0, false);
+        // Knob 0 moves d; knob 1 leaves every residual alone.
+        let evals = vec![
+            point(d0 + h, false),
+            ok.clone(),
+            point(d0 - h, false),
+            ok.clone(),
+        ];
+        let j = central_jacobian(&problem, &r0, &evals, h);
+        assert_eq!(j.shape(), (6, 2));
+        for i in 0..2 {
+            let exact = a[i] + 2.0 * c[i] * d0;
+            assert!(
+                (j[(i, 0)] - exact).abs() < 1e-12,
+                "row {i}: {} vs {exact}",
+                j[(i, 0)]
+            );
+        }
+        assert_eq!(j.rows(2, 4).amax(), 0.0);
+        assert_eq!(j.column(1).amax(), 0.0);
+        // The forward point failed: the backward difference from the point itself.
+        let evals = vec![
+            point(d0 + h, true),
+            ok.clone(),
+            point(d0 - h, false),
+            ok.clone(),
+        ];
+        let j = central_jacobian(&problem, &r0, &evals, h);
+        let backward = (a[0] * d0 + c[0] * d0 * d0 - a[0] * (d0 - h) - c[0] * (d0 - h).powi(2)) / h;
+        assert!(
+            (j[(0, 0)] - backward).abs() < 1e-12,
+            "{} vs {backward}",
+            j[(0, 0)]
+        );
+        // Both failed: the column is held at zero.
+        let evals = vec![point(d0 + h, true), ok.clone(), point(d0 - h, true), ok];
+        assert_eq!(
+            central_jacobian(&problem, &r0, &evals, h).column(0).amax(),
+            0.0
+        );
+    }
+
+    #[test]
+    fn the_stiffness_stage_moves_the_stiffnesses_alone_against_the_moduli_alone() {
+        let (_, problem) = problem();
+        let sp = problem
+            .stiffness_stage()
+            .expect("the shipped knobs mix stiffnesses and strengths");
+        assert_eq!(sp.knobs, vec![Knob::MatrixEmod, Knob::JointKn]);
+        // Only the moduli count: a point off every peak target by 50% scores its moduli's
+        // errors alone, and hits its two targets when they are within tolerance.
+        let t = problem.targets.values;
+        let mut sims = t.map(|x| x * 1.5);
+        sims[0] = t[0] * 1.01;
+        sims[1] = t[1] * 0.99;
+        let r = sp.residuals(&sims);
+        assert_eq!(r.rows(2, 4).amax(), 0.0);
+        let e = sp.score(vec![1.0, 1.0], sims, Vec::new());
+        assert!((e.objective - (1.01f64.ln().powi(2) + 0.99f64.ln().powi(2))).abs() < 1e-15);
+        assert_eq!((sp.hits(&sims), sp.n_fitted()), (2, 2));
+        assert_eq!(problem.hits(&sims), 2);
+        // A stage point lifts to every knob: its two values, the strengths from the base.
+        let full = problem.values_of(&sp, &[11.0, 22.0]);
+        assert_eq!(full[..2], [11.0, 22.0]);
+        assert_eq!(full[2..], problem.config_values[2..]);
+        // The search of that stage on the synthetic problem (each target depends on its own
+        // knob and its partner's) ends with both moduli on target and the strengths unmoved.
+        let star = problem.config_values.clone();
+        let d = [0.3, -0.3, 0.2, -0.2, 0.1, -0.1];
+        let mut off = sp.clone();
+        for ((k, s), d) in problem.knobs.iter().zip(&star).zip(d) {
+            k.set(&mut off.base, s * f64::exp(d));
+        }
+        let mut eval = synthetic(&problem, |_| false);
+        let x0: Vec<f64> = off.knobs.iter().map(|k| k.get(&off.base)).collect();
+        let mut lifted = |p: &Problem, pts: &[Vec<f64>]| {
+            let full: Vec<Vec<f64>> = pts.iter().map(|v| problem.values_of(p, v)).collect();
+            let e = eval(p, &full)?;
+            Ok(e.into_iter()
+                .zip(pts)
+                .map(|(e, v)| p.score(v.clone(), e.sims, e.failures))
+                .collect())
+        };
+        let stage = search(
+            &off,
+            None,
+            x0,
+            None,
+            8,
+            "",
+            &mut lifted,
+            &ProgressBar::hidden(),
+        )
+        .expect("the synthetic problem has no failures");
+        assert_eq!(stage.stop, "every target within tolerance");
+        assert_eq!(stage.best.values.len(), 2);
+        let e = stage.best.sims;
+        assert!((e[0] / t[0] - 1.0).abs() <= 0.05 && (e[1] / t[1] - 1.0).abs() <= 0.05);
+        assert!(problem.hits(&e) < 6, "the peaks were not fitted");
     }
 
     #[test]

@@ -448,9 +448,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             if let Some(u) = &outcome.ucs {
                 println!(
-                    "UCS {:.3} MPa, E {:.3} GPa (tangent at 50%), strain at peak {:.4}, cracks {:?}, {} discs, {:.1} s -> {}",
+                    "UCS {:.3} MPa, E {:.3} GPa (secant at 50%), strain at peak {:.4}, cracks {:?}, {} discs, {:.1} s -> {}",
                     u.ucs / 1e6,
-                    u.e_tangent / 1e9,
+                    u.modulus() / 1e9,
                     u.strain_at_peak,
                     u.cracks,
                     outcome.specimen.particles,

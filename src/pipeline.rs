@@ -580,7 +580,7 @@ pub fn discrepancy(
         MatrixModel::ParallelBond(b) => b.emod,
     };
     out.push(format!(
-        "Stiffness: the simulated Young's modulus (tangent at 50% of peak) is {:.0} MPa parallel \
+        "Stiffness: the simulated Young's modulus (secant at 50% of peak) is {:.0} MPa parallel \
          and {:.0} MPa perpendicular against the lab's {:.0} and {:.0} MPa. The matrix contact \
          modulus is {:.2} GPa; a flat-jointed 2D packing is about as stiff as its \
          contact modulus, so a modulus of the lab's order needs an effective modulus of that \
@@ -745,7 +745,7 @@ fn rows(lab: &LabData, twins: &[Twin]) -> anyhow::Result<Rows> {
                     sim_mpa: u.ucs / 1e6,
                     paper_pfc_mpa: paper,
                     lab_e_mpa: row.e_mpa.map(|e| e.value),
-                    sim_e_mpa: u.e_tangent / 1e6,
+                    sim_e_mpa: u.modulus() / 1e6,
                 });
                 out.curves.push(m::Curve {
                     sample_id: t.job.sample_id.clone(),
@@ -1011,7 +1011,7 @@ fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
              (small-strain) modulus perpendicular is at most the parallel one. {}",
             if model > 1.0 {
                 "The model's ratio above 1 must then come from the inelastic part of its \
-                 modulus, the tangent at 50% of the peak (cracking and joint slip before that \
+                 modulus, the secant at 50% of the peak (cracking and joint slip before that \
                  point); which of the two was not examined."
             } else {
                 "A ratio above 1 is out of its reach, and a least-squares fit splits the \

@@ -49,30 +49,23 @@ fn small_truth() -> (RawConfig, PathBuf) {
     (s.raw, path)
 }
 
+/// Two specimens per test, as the shipped calibration (`calibration.seeds = 2`), 4.5 min.
+/// Passes since the stiffness stage and the central-difference Jacobian (session 12): before
+/// them it stopped at the noise floor at objective 0.313 with the matrix modulus 39.1 against
+/// 30 GPa and the cohesion -43%, and one specimen per test (the test until then) passed.
 #[test]
-fn calibration_recovers_the_parameters_behind_synthetic_targets() {
-    recovers(1, None, 4);
-}
-
-/// The same recovery with two specimens per test (the shipped `seeds`) instead of one. It
-/// fails today (3.5 min): the search stops at the noise floor at an objective of 0.313 (the
-/// truth scores 0) with the matrix modulus 39.1 against 30 GPa, the joint stiffness -17%, the
-/// matrix cohesion -43% and the joint tensile strength +71%. So the one-seed pass above is
-/// not evidence that the method recovers parameters in general. Run it with `-- --ignored`.
-#[test]
-#[ignore = "fails: stalls at objective 0.313, modulus +30% (README)"]
 fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthetic_targets() {
     recovers(2, None, 4);
 }
 
 /// The two-stage calibration (`calibration.coarse_scale`, not shipped: README): a coarse
 /// stage on specimens 80% of the size (16 x 32 mm UCS, 16 mm blocks: half the cost), then
-/// the full-size stage from its end, against the same full-size targets. It fails today
-/// (2.5 min): the matrix cohesion is recovered 6.0% low (18.80 against 20 MPa; the modulus
-/// +3.9%, the joint stiffness -1.6%, the joint tensile strength -1.1%), the objective at 0.0033
-/// where two steps from a fresh full-size Jacobian fail. Run it with `-- --ignored`.
+/// the full-size stage from its end, against the same full-size targets, on one specimen per
+/// test. It failed in session 10 (the matrix cohesion 6.0% low, objective 0.0033), and in
+/// session 12 with the secant modulus, before the stiffness stage and the central
+/// differences (the joint stiffness 9.4% high). Run it with `-- --ignored`.
 #[test]
-#[ignore = "fails: the matrix cohesion 6.0% off in two stages (README)"]
+#[ignore = "failed when last run, before the central differences (README)"]
 fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
     let out = recovers(1, Some(0.8), 16);
     // Both stages ran, and the answer is the full-size stage's.
@@ -110,6 +103,7 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         start: None,
         coarse_scale: coarse,
         fine_iterations,
+        fitted: [true; 6],
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);

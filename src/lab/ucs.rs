@@ -3,11 +3,16 @@
 //! The platens start touching the specimen's top and bottom discs and close symmetrically at a
 //! constant speed after a linear ramp. Axial stress = mean platen force / (W t), axial strain
 //! = platen closure / H0. The test runs past the peak until the stress has dropped below
-//! `stop_drop * peak` (or `max_strain` is reached). Young's modulus is the tangent modulus at
-//! 50% of the peak (least-squares slope of the loading branch between 40% and 60% of the peak),
-//! the ISRM suggested method's "tangent at 50%" definition, with the axial strain of a virtual
-//! gauge over the central half of the specimen (see `Gauge`); the secant modulus at 50% and
-//! the tangent modulus against the platen strain are reported too.
+//! `stop_drop * peak` (or `max_strain` is reached). Young's modulus is the secant modulus at
+//! 50% of the peak (ISRM suggested method's Es50: the stress at 50% of the peak over the strain
+//! there), with the axial strain of a virtual gauge over the central half of the specimen (see
+//! `Gauge`). The tangent modulus at 50% (least-squares slope between 40% and 60% of the peak,
+//! ISRM's Et50) and the tangent against the platen strain are reported too, but not used: a
+//! laminated specimen loaded across its laminae yields in steps long before a late peak, and
+//! where the peak moves (it does, between packings and between nearby parameter values) the
+//! 40-60% band moves onto the yielding part of the curve. On one 20 x 40 mm perpendicular
+//! specimen a 1e-16 relative change of the parameters moved the peak from 37.3 to 31.1 MPa and
+//! the tangent from 4.33 to 6.98 GPa, the secant from 7.26 to 7.44 GPa.
 //!
 //! Loading is continuous, or stepped: the platens move for `record_every` steps, stop, and the
 //! specimen cycles to equilibrium before the point is recorded, so that the curve is a
@@ -50,9 +55,10 @@ pub struct UcsParams {
 pub struct UcsResult {
     pub ucs: f64,
     pub strain_at_peak: f64,
-    /// Tangent modulus at 50% of peak (Pa), against the gauge strain.
+    /// Tangent modulus at 50% of peak (Pa), against the gauge strain (not the reported
+    /// modulus: see [`UcsResult::modulus`]).
     pub e_tangent: f64,
-    /// Secant modulus at 50% of peak (Pa), against the gauge strain.
+    /// Secant modulus at 50% of peak (Pa), against the gauge strain: the reported modulus.
     pub e_secant: f64,
     /// Tangent modulus at 50% of peak against the platen strain (Pa): includes the seating of
     /// the platens on the rough ends and any end damage, as a machine-stroke measurement does.
@@ -73,6 +79,15 @@ pub struct UcsResult {
     pub stopped_by: String,
     /// Platen displacement per step over the specimen height (strain per step).
     pub strain_per_step: f64,
+}
+
+impl UcsResult {
+    /// The Young's modulus this project reports, compares with the lab and calibrates: the
+    /// secant at 50% of the peak against the gauge strain (the module's note says why not the
+    /// tangent).
+    pub fn modulus(&self) -> f64 {
+        self.e_secant
+    }
 }
 
 /// Runs the test on a bonded specimen (any walls it has are replaced by the platens).
@@ -199,9 +214,11 @@ impl Gauge {
     }
 }
 
-/// (tangent, secant) modulus at 50% of `peak` from the loading branch `curve` (which ends at
-/// the peak). Tangent: least-squares slope of the points between 40% and 60% of the peak;
-/// secant: stress/strain at the first point reaching 50%.
+/// (tangent, secant) modulus at 50% of `peak` from the loading branch `curve` of (strain,
+/// stress) points, which ends at the peak. Tangent: least-squares slope of the points between
+/// 40% and 60% of the peak (the secant when fewer than three points are in that band). Secant:
+/// 50% of the peak over the strain where the branch first reaches it, interpolated linearly
+/// between the two points around it.
 pub fn moduli(curve: &[[f64; 2]], peak: f64) -> (f64, f64) {
     let band: Vec<&[f64; 2]> = curve
         .iter()
@@ -221,10 +238,93 @@ pub fn moduli(curve: &[[f64; 2]], peak: f64) -> (f64, f64) {
     } else {
         f64::NAN
     };
+    let half = 0.5 * peak;
     let secant = curve
         .iter()
-        .find(|c| c[1] >= 0.5 * peak && c[0] > 0.0)
-        .map(|c| c[1] / c[0])
+        .position(|c| c[1] >= half)
+        .map(|i| {
+            let [e1, s1] = curve[i];
+            let strain = match i.checked_sub(1).map(|j| curve[j]) {
+                Some([e0, s0]) if s1 > s0 => e0 + (e1 - e0) * (half - s0) / (s1 - s0),
+                _ => e1,
+            };
+            if strain > 0.0 {
+                half / strain
+            } else {
+                f64::NAN
+            }
+        })
         .unwrap_or(f64::NAN);
     (if tangent.is_nan() { secant } else { tangent }, secant)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::moduli;
+
+    /// A curve of `n` points per unit strain along the given (strain, stress) corners.
+    fn polyline(corners: &[[f64; 2]], n: usize) -> Vec<[f64; 2]> {
+        let mut out = vec![corners[0]];
+        for w in corners.windows(2) {
+            for k in 1..=n {
+                let a = k as f64 / n as f64;
+                out.push([
+                    w[0][0] + a * (w[1][0] - w[0][0]),
+                    w[0][1] + a * (w[1][1] - w[0][1]),
+                ]);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn on_a_linear_branch_both_moduli_are_its_slope() {
+        // 7 GPa to a 20 MPa peak, sampled coarsely so the secant needs its interpolation:
+        // 50% of the peak falls between samples.
+        let e = 7e9;
+        let curve = polyline(&[[0.0, 0.0], [20e6 / e, 20e6]], 7);
+        let (t, s) = moduli(&curve, 20e6);
+        assert!((t / e - 1.0).abs() < 1e-12, "tangent {t}");
+        assert!((s / e - 1.0).abs() < 1e-12, "secant {s}");
+    }
+
+    #[test]
+    fn on_a_branch_that_yields_before_half_the_peak_the_moduli_are_their_closed_forms() {
+        // Linear at E1 = 8 GPa to 12 MPa, then E2 = 2 GPa to the 30 MPa peak: 40-60% of the
+        // peak (12-18 MPa) lies on the second segment, so the tangent is E2; the secant at
+        // 15 MPa is 15 MPa over (12/E1 + 3/E2) MPa of strain.
+        let (e1, e2) = (8e9, 2e9);
+        let y = [12e6 / e1, 12e6];
+        let curve = polyline(&[[0.0, 0.0], y, [y[0] + 18e6 / e2, 30e6]], 50);
+        let (t, s) = moduli(&curve, 30e6);
+        assert!((t / e2 - 1.0).abs() < 1e-9, "tangent {t}");
+        let secant = 15e6 / (12e6 / e1 + 3e6 / e2);
+        assert!((s / secant - 1.0).abs() < 1e-9, "secant {s} vs {secant}");
+    }
+
+    #[test]
+    fn the_secant_moves_less_than_the_tangent_when_a_late_peak_moves() {
+        // Linear at 7 GPa to 16 MPa, then yielding at 2 GPa: the peak read at 31 or at 37 MPa
+        // (the two peaks of the module note's specimen). The secant is the branch's mean
+        // compliance to 50% of the peak, so it moves less than the local slope there: 7 GPa at
+        // 31 MPa, 18.5 MPa / (16/7 + 2.5/2) mm/m = 5.23 GPa at 37 MPa.
+        let y = [16e6 / 7e9, 16e6];
+        let curve = polyline(&[[0.0, 0.0], y, [y[0] + 21e6 / 2e9, 37e6]], 200);
+        let (t31, s31) = moduli(&curve, 31e6);
+        let (t37, s37) = moduli(&curve, 37e6);
+        assert!((s31 / 7e9 - 1.0).abs() < 1e-9, "secant {s31}");
+        let s = 18.5e6 / (16e6 / 7e9 + 2.5e6 / 2e9);
+        assert!((s37 / s - 1.0).abs() < 1e-9, "secant {s37} vs {s}");
+        assert!(
+            (s31 / s37).ln() < 0.7 * (t31 / t37).ln(),
+            "secant {s31} vs {s37}, tangent {t31} vs {t37}"
+        );
+    }
+
+    #[test]
+    fn a_branch_that_never_leaves_zero_strain_has_no_modulus() {
+        let curve = vec![[0.0, 0.0], [0.0, 1e6], [0.0, 2e6]];
+        let (t, s) = moduli(&curve, 2e6);
+        assert!(t.is_nan() && s.is_nan(), "{t} {s}");
+    }
 }

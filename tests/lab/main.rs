@@ -136,7 +136,7 @@ fn ucs_and_point_load_give_finite_peaks_with_a_post_peak_drop() {
     assert_eq!(u.stopped_by, "post-peak drop");
     let last = u.curve.last().unwrap()[1];
     assert!(last < s.ucs.stop_drop * u.ucs);
-    assert!(u.e_tangent.is_finite() && u.e_tangent > 0.0);
+    assert!(u.modulus().is_finite() && u.modulus() > 0.0);
     assert!(u.cracks.total() > 0);
 
     let (w, _) = build(&s, [0.025, 0.025], 90.0, true, 5, true).unwrap();
