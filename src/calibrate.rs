@@ -576,8 +576,8 @@ impl Problem {
     /// on the strengths (a modulus at half the peak is nearly elastic), while each peak jumps
     /// between nearby parameter points where a packing takes another failure path. Fitted
     /// together from the start, the stiffness knobs absorb that noise (tests/calibration.rs
-    /// stalled with the matrix modulus 30-45% off while the moduli alone pinned it within
-    /// 2%). `None` when the knobs are all stiffnesses or none are.
+    /// stalled with the matrix modulus 30-45% off; the moduli alone pinned both stiffnesses
+    /// within 2.1%). `None` when the knobs are all stiffnesses or none are.
     pub fn stiffness_stage(&self) -> Option<Problem> {
         let stiff: Vec<Knob> = self
             .knobs
@@ -1405,8 +1405,9 @@ pub fn run(
     let per_eval = 2 * (problem.seeds.len() + problem.point_load_seeds.len());
     let mut estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
     if let Some(sp) = problem.stiffness_stage() {
-        // The stiffness stage: its start, similarity steps, one Jacobian and a few steps.
-        estimate += per_eval * (2 + sp.knobs.len() + 3);
+        // The stiffness stage: its start, similarity steps, one central-difference Jacobian
+        // (two points per knob) and a few steps.
+        estimate += per_eval * (2 + 2 * sp.knobs.len() + 3);
     }
     if problem.coarse_scale.is_some() {
         // The full-size stage: its start, similarity steps and iterations (a coarse

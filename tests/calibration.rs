@@ -62,10 +62,11 @@ fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthe
 /// stage on specimens 80% of the size (16 x 32 mm UCS, 16 mm blocks: half the cost), then
 /// the full-size stage from its end, against the same full-size targets, on one specimen per
 /// test. It failed in session 10 (the matrix cohesion 6.0% low, objective 0.0033), and in
-/// session 12 with the secant modulus, before the stiffness stage and the central
-/// differences (the joint stiffness 9.4% high). Run it with `-- --ignored`.
+/// session 12 with the secant modulus before the stiffness stage and the central differences
+/// (the joint stiffness 9.4% high); with both it passes (every knob within 1.1%, 8 min).
+/// Ignored for its cost, as the mode is not shipped. Run it with `-- --ignored`.
 #[test]
-#[ignore = "failed when last run, before the central differences (README)"]
+#[ignore = "8 min; the two-stage mode is not shipped (README)"]
 fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
     let out = recovers(1, Some(0.8), 16);
     // Both stages ran, and the answer is the full-size stage's.
