@@ -859,7 +859,8 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         }));
         Ok(e)
     };
-    // The stiffness stage first, on the specimens of the first stage.
+    // The stiffness stage first, on the specimens of the first stage (the coarse ones when
+    // there is a coarse stage).
     let first = problem
         .coarse_scale
         .map_or_else(|| problem.clone(), |s| problem.scaled(s));
@@ -894,10 +895,10 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             )?;
             (one.initial, one.best, one.history, 0, one.stop)
         }
-        Some(scale) => {
-            let coarse = problem.scaled(scale);
+        Some(_) => {
+            let coarse = &first;
             let first = search(
-                &coarse,
+                coarse,
                 None,
                 x0,
                 None,
@@ -908,7 +909,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             )?;
             let second = search(
                 problem,
-                Some(&coarse),
+                Some(coarse),
                 first.best.values.clone(),
                 first.jac,
                 problem.fine_iterations,
@@ -926,15 +927,10 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     // The start point is the stiffness stage's, scored on every target.
     let (initial, stiffness_iterations, stop) = match stiffness {
         Some((sp, st)) => {
-            let on = if coarse_iterations > 0 {
-                &first
-            } else {
-                problem
-            };
             let i = st.initial;
             let values = problem.values_of(&sp, &i.values);
             (
-                on.score(values, i.sims, i.failures),
+                first.score(values, i.sims, i.failures),
                 st.history.len(),
                 format!("stiffness stage: {}; then: {stop}", st.stop),
             )
@@ -1600,10 +1596,11 @@ mod tests {
         // difference is the exact derivative a_i + 2 c_i d0; a forward one would be off by
         // c_i h.
         let (a, c, d0) = ([0.8, -0.3], [1.5, 0.7], 0.2);
+        let r = |i: usize, d: f64| a[i] * d + c[i] * d * d;
         let point = |d: f64, failed: bool| {
             let mut sims = t;
             for i in 0..2 {
-                sims[i] = t[i] * (a[i] * d + c[i] * d * d).exp();
+                sims[i] = t[i] * r(i, d).exp();
             }
             let failures = if failed {
                 vec!["unstable".to_string()]
@@ -1612,16 +1609,20 @@ mod tests {
             };
             problem.score(vec![], sims, failures)
         };
-        let r0 = problem.residuals(&point(d0, false).sims);
         let ok = point(d0, false);
-        // Knob 0 moves d; knob 1 leaves every residual alone.
-        let evals = vec![
-            point(d0 + h, false),
-            ok.clone(),
-            point(d0 - h, false),
-            ok.clone(),
-        ];
-        let j = central_jacobian(&problem, &r0, &evals, h);
+        let r0 = problem.residuals(&ok.sims);
+        // Knob 0 moves d, its forward or backward point failing as asked; knob 1 leaves every
+        // residual alone.
+        let jacobian = |forward_fails: bool, backward_fails: bool| {
+            let evals = [
+                point(d0 + h, forward_fails),
+                ok.clone(),
+                point(d0 - h, backward_fails),
+                ok.clone(),
+            ];
+            central_jacobian(&problem, &r0, &evals, h)
+        };
+        let j = jacobian(false, false);
         assert_eq!(j.shape(), (6, 2));
         for i in 0..2 {
             let exact = a[i] + 2.0 * c[i] * d0;
@@ -1634,25 +1635,15 @@ mod tests {
         assert_eq!(j.rows(2, 4).amax(), 0.0);
         assert_eq!(j.column(1).amax(), 0.0);
         // The forward point failed: the backward difference from the point itself.
-        let evals = vec![
-            point(d0 + h, true),
-            ok.clone(),
-            point(d0 - h, false),
-            ok.clone(),
-        ];
-        let j = central_jacobian(&problem, &r0, &evals, h);
-        let backward = (a[0] * d0 + c[0] * d0 * d0 - a[0] * (d0 - h) - c[0] * (d0 - h).powi(2)) / h;
+        let backward = (r(0, d0) - r(0, d0 - h)) / h;
+        let j = jacobian(true, false);
         assert!(
             (j[(0, 0)] - backward).abs() < 1e-12,
             "{} vs {backward}",
             j[(0, 0)]
         );
         // Both failed: the column is held at zero.
-        let evals = vec![point(d0 + h, true), ok.clone(), point(d0 - h, true), ok];
-        assert_eq!(
-            central_jacobian(&problem, &r0, &evals, h).column(0).amax(),
-            0.0
-        );
+        assert_eq!(jacobian(true, true).column(0).amax(), 0.0);
     }
 
     #[test]
