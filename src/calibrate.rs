@@ -287,6 +287,10 @@ pub const TARGET_NAMES: [&str; 6] = [
     "PL force perpendicular",
 ];
 
+/// The targets each test of an evaluation gives (indices into [`TARGET_NAMES`]), in the order
+/// of the tests: UCS parallel, UCS perpendicular, point load parallel, perpendicular.
+const TEST_TARGETS: [&[usize]; 4] = [&[0, 2], &[1, 3], &[4], &[5]];
+
 /// Display units of the targets and their factor from SI.
 const TARGET_UNITS: [(&str, f64); 6] = [
     ("GPa", 1e-9),
@@ -606,6 +610,12 @@ impl Problem {
             .collect()
     }
 
+    /// Whether an evaluation runs test `t` (0, 1: UCS parallel, perpendicular; 2, 3: point
+    /// load parallel, perpendicular): whether the objective counts any of its targets.
+    fn runs(&self, t: usize) -> bool {
+        TEST_TARGETS[t].iter().any(|&k| self.fitted[k])
+    }
+
     /// How many targets the objective counts.
     fn n_fitted(&self) -> usize {
         self.fitted.iter().filter(|f| **f).count()
@@ -655,9 +665,12 @@ impl Problem {
         ];
         // Longest first (the perpendicular UCS test is the longest, point load the shortest):
         // with a few long jobs per batch on a few cores, the batch ends when its last job does.
+        // A test whose targets this problem does not fit is not run (the stiffness stage runs
+        // the UCS tests alone); its means stay NaN.
         let order = [1usize, 0, 3, 2];
         let jobs: Vec<(usize, usize, u64)> = order
             .iter()
+            .filter(|&&t| self.runs(t))
             .flat_map(|&t| {
                 let seeds = if t < 2 {
                     &self.seeds
@@ -722,6 +735,15 @@ impl Problem {
             Ok(r)
         });
         let mut sums = vec![[0.0f64; 6]; points.len()];
+        for sim in &mut sums {
+            for (t, pair) in TEST_TARGETS.iter().enumerate() {
+                if !self.runs(t) {
+                    for &k in *pair {
+                        sim[k] = f64::NAN;
+                    }
+                }
+            }
+        }
         let mut failures = vec![Vec::new(); points.len()];
         for (&(p, t, _), r) in jobs.iter().zip(out) {
             let (e, peak) = match r? {
@@ -866,6 +888,9 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         .map_or_else(|| problem.clone(), |s| problem.scaled(s));
     let (x0, stiffness) = match first.stiffness_stage() {
         Some(sp) => {
+            // The start point scored on every target, the calibration's initial point: the
+            // stiffness stage runs the UCS tests alone (its start reads them from the cache).
+            let start = eval(&first, std::slice::from_ref(&x0))?.remove(0);
             let xs: Vec<f64> = sp.knobs.iter().map(|k| k.get(&sp.base)).collect();
             let st = search(
                 &sp,
@@ -877,7 +902,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
                 &mut eval,
                 bar,
             )?;
-            (problem.values_of(&sp, &st.best.values), Some((sp, st)))
+            (problem.values_of(&sp, &st.best.values), Some((start, st)))
         }
         None => (x0, None),
     };
@@ -926,15 +951,11 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     };
     // The start point is the stiffness stage's, scored on every target.
     let (initial, stiffness_iterations, stop) = match stiffness {
-        Some((sp, st)) => {
-            let i = st.initial;
-            let values = problem.values_of(&sp, &i.values);
-            (
-                first.score(values, i.sims, i.failures),
-                st.history.len(),
-                format!("stiffness stage: {}; then: {stop}", st.stop),
-            )
-        }
+        Some((start, st)) => (
+            start,
+            st.history.len(),
+            format!("stiffness stage: {}; then: {stop}", st.stop),
+        ),
         None => (initial, 0, stop),
     };
     Ok(Outcome {
@@ -1401,9 +1422,10 @@ pub fn run(
     let per_eval = 2 * (problem.seeds.len() + problem.point_load_seeds.len());
     let mut estimate = per_eval * (2 + problem.knobs.len() * 2 + problem.max_iterations);
     if let Some(sp) = problem.stiffness_stage() {
-        // The stiffness stage: its start, similarity steps, one central-difference Jacobian
-        // (two points per knob) and a few steps.
-        estimate += per_eval * (2 + 2 * sp.knobs.len() + 3);
+        // The start point on every target, then the stiffness stage, UCS tests alone: its
+        // start, similarity steps, one central-difference Jacobian (two points per knob) and
+        // a few steps.
+        estimate += per_eval + 2 * problem.seeds.len() * (2 + 2 * sp.knobs.len() + 3);
     }
     if problem.coarse_scale.is_some() {
         // The full-size stage: its start, similarity steps and iterations (a coarse
@@ -1665,6 +1687,11 @@ mod tests {
         assert!((e.objective - (1.01f64.ln().powi(2) + 0.99f64.ln().powi(2))).abs() < 1e-15);
         assert_eq!((sp.hits(&sims), sp.n_fitted()), (2, 2));
         assert_eq!(problem.hits(&sims), 2);
+        // Its evaluations run the UCS tests alone (they give both moduli); the full
+        // problem's run all four.
+        let runs = |p: &Problem| (0..4).map(|t| p.runs(t)).collect::<Vec<_>>();
+        assert_eq!(runs(&sp), [true, true, false, false]);
+        assert_eq!(runs(&problem), [true; 4]);
         // A stage point lifts to every knob: its two values, the strengths from the base.
         let full = problem.values_of(&sp, &[11.0, 22.0]);
         assert_eq!(full[..2], [11.0, 22.0]);
