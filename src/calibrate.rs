@@ -736,9 +736,9 @@ impl Problem {
         });
         let mut sums = vec![[0.0f64; 6]; points.len()];
         for sim in &mut sums {
-            for (t, pair) in TEST_TARGETS.iter().enumerate() {
+            for (t, targets) in TEST_TARGETS.iter().enumerate() {
                 if !self.runs(t) {
-                    for &k in *pair {
+                    for &k in *targets {
                         sim[k] = f64::NAN;
                     }
                 }
