@@ -116,6 +116,10 @@ enum Command {
         /// Switch the smooth joints off (isotropic matrix).
         #[arg(long)]
         no_lamination: bool,
+        /// Run the rock-level calibrated parameters (the config's `calibration.file`) instead
+        /// of the config's `[matrix]`/`[lamination]`, as the pipeline's rock protocol does.
+        #[arg(long)]
+        calibrated: bool,
         /// Also write the final state for ParaView (particles, bonds, cracks .vtu + .pvd).
         #[arg(long)]
         vtk: bool,
@@ -412,9 +416,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             config,
             out,
             no_lamination,
+            calibrated,
             vtk,
         } => {
-            let study = Study::load(&config)?;
+            let mut study = Study::load(&config)?;
+            if calibrated {
+                study = shale_dem::calibrate::CalibratedFile::applied(&study)?;
+            }
             let kind = match test.as_str() {
                 "ucs" => TestKind::Ucs,
                 "pl" | "point_load" => TestKind::PointLoad,
