@@ -734,16 +734,14 @@ impl Problem {
             crate::simulate::write_atomic(&path, serde_json::to_string(&r)?.as_bytes())?;
             Ok(r)
         });
-        let mut sums = vec![[0.0f64; 6]; points.len()];
-        for sim in &mut sums {
-            for (t, targets) in TEST_TARGETS.iter().enumerate() {
-                if !self.runs(t) {
-                    for &k in *targets {
-                        sim[k] = f64::NAN;
-                    }
-                }
+        // Each point's group means start at zero, those of a test not run at NaN.
+        let mut zero = [0.0f64; 6];
+        for (t, targets) in TEST_TARGETS.iter().enumerate() {
+            if !self.runs(t) {
+                targets.iter().for_each(|&k| zero[k] = f64::NAN);
             }
         }
+        let mut sums = vec![zero; points.len()];
         let mut failures = vec![Vec::new(); points.len()];
         for (&(p, t, _), r) in jobs.iter().zip(out) {
             let (e, peak) = match r? {
@@ -922,7 +920,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         }
         Some(_) => {
             let coarse = &first;
-            let first = search(
+            let coarse_stage = search(
                 coarse,
                 None,
                 x0,
@@ -935,21 +933,24 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
             let second = search(
                 problem,
                 Some(coarse),
-                first.best.values.clone(),
-                first.jac,
+                coarse_stage.best.values.clone(),
+                coarse_stage.jac,
                 problem.fine_iterations,
                 "full size ",
                 &mut eval,
                 bar,
             )?;
-            let mut history = first.history;
+            let mut history = coarse_stage.history;
             let n = history.len();
             history.extend(second.history);
-            let stop = format!("coarse stage: {}; full size: {}", first.stop, second.stop);
-            (first.initial, second.best, history, n, stop)
+            let stop = format!(
+                "coarse stage: {}; full size: {}",
+                coarse_stage.stop, second.stop
+            );
+            (coarse_stage.initial, second.best, history, n, stop)
         }
     };
-    // The start point is the stiffness stage's, scored on every target.
+    // The start point is the one scored on every target before the stiffness stage.
     let (initial, stiffness_iterations, stop) = match stiffness {
         Some((start, st)) => (
             start,
