@@ -219,6 +219,13 @@ pub struct RawCalibration {
     /// The iteration limit of the full-size stage after a coarse one.
     #[serde(default = "default_fine_iterations")]
     pub fine_iterations: usize,
+    /// The search keeps the smooth joints' normal contact stiffness at most this times the
+    /// matrix's at the mean disc pair (`lamination.kn_gpa_per_m` at most this times
+    /// `matrix.emod_gpa / (R1 + R2)`, both per unit contact area, corrected for their
+    /// `radius_mult`): a weak plane is not stiffer than the rock it cuts, and a stiffer joint
+    /// only shrinks the timestep ([`Problem::joint_kn_max`]).
+    #[serde(default = "default_joint_kn_max_ratio")]
+    pub joint_kn_max_ratio: f64,
 }
 
 fn default_mode() -> String {
@@ -239,6 +246,9 @@ fn default_tolerance() -> f64 {
 fn default_fine_iterations() -> usize {
     4
 }
+fn default_joint_kn_max_ratio() -> f64 {
+    1.0
+}
 
 impl Default for RawCalibration {
     fn default() -> Self {
@@ -253,6 +263,7 @@ impl Default for RawCalibration {
             knobs: None,
             coarse_scale: None,
             fine_iterations: default_fine_iterations(),
+            joint_kn_max_ratio: default_joint_kn_max_ratio(),
         }
     }
 }
@@ -400,6 +411,57 @@ pub struct Problem {
     /// Which of the six targets ([`TARGET_NAMES`] order) the objective counts: all of them,
     /// but the two moduli alone in the stiffness stage ([`Problem::stiffness_stage`]).
     pub fitted: [bool; 6],
+    /// `calibration.joint_kn_max_ratio`: the bound of [`Problem::joint_kn_max`].
+    pub joint_kn_max_ratio: f64,
+}
+
+/// The search's one inequality constraint, in log knob space: `x[kn] - x[emod] <= b` (the
+/// joint normal stiffness at most a multiple of the matrix modulus), or `x[kn] <= b` when the
+/// matrix modulus is not a knob of the problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Bound {
+    kn: usize,
+    emod: Option<usize>,
+    b: f64,
+}
+
+impl Bound {
+    /// How far inside the bound a log point is (negative: outside).
+    fn slack(&self, x: &DVector<f64>) -> f64 {
+        self.b - x[self.kn] + self.emod.map_or(0.0, |e| x[e])
+    }
+
+    /// How far a log step moves towards the bound.
+    fn towards(&self, step: &DVector<f64>) -> f64 {
+        step[self.kn] - self.emod.map_or(0.0, |e| step[e])
+    }
+
+    /// Whether the point (knob values) lies inside, to rounding.
+    fn admits(&self, values: &[f64]) -> bool {
+        let x = DVector::from_iterator(values.len(), values.iter().map(|v| v.ln()));
+        self.slack(&x) >= -1e-9
+    }
+
+    /// Moves a log point outside the bound onto it, along the joint stiffness alone.
+    fn project(&self, x: &mut DVector<f64>) {
+        let s = self.slack(x);
+        if s < 0.0 {
+            x[self.kn] += s;
+        }
+    }
+
+    /// A basis (columns) of the log steps that keep `x[kn] - x[emod]` fixed: every knob but
+    /// the joint stiffness alone, the matrix modulus carrying the joint stiffness with it.
+    fn along(&self, n: usize) -> DMatrix<f64> {
+        let mut p = DMatrix::zeros(n, n - 1);
+        for (c, k) in (0..n).filter(|&k| k != self.kn).enumerate() {
+            p[(k, c)] = 1.0;
+            if Some(k) == self.emod {
+                p[(self.kn, c)] = 1.0;
+            }
+        }
+        p
+    }
 }
 
 /// Ends every calibration point-load simulation once its failure force is settled, so that
@@ -482,9 +544,17 @@ impl Problem {
                 );
             }
         }
+        if !(c.joint_kn_max_ratio.is_finite() && c.joint_kn_max_ratio > 0.0) {
+            bail!(
+                "config {}: calibration.joint_kn_max_ratio = {}: must be positive",
+                study.config_path.display(),
+                c.joint_kn_max_ratio
+            );
+        }
         let knobs = c.knobs();
         let config_values = knobs.iter().map(|k| k.get(&base)).collect();
         Ok(Problem {
+            joint_kn_max_ratio: c.joint_kn_max_ratio,
             coarse_scale: c.coarse_scale,
             fine_iterations: c.fine_iterations,
             base,
@@ -608,6 +678,43 @@ impl Problem {
                 None => k.get(&sub.base),
             })
             .collect()
+    }
+
+    /// The largest joint normal stiffness (GPa/m) the search admits at a matrix modulus of
+    /// `emod_gpa`: `joint_kn_max_ratio` times the matrix bond's normal stiffness per unit area
+    /// at the mean disc pair, `E / (R1 + R2)` with `R1 + R2 = rmin (1 + radius_ratio)` (radii
+    /// uniform), scaled by the two models' `radius_mult` so that the two contact stiffnesses
+    /// compare (the contact area of either is `2 radius_mult min(R1, R2) t`). At ratio 1 a
+    /// joint contact is as stiff as the matrix contact it replaces and adds no compliance;
+    /// above it the laminae would be stiffer than the rock, which no weak plane is, and the
+    /// stable timestep shrinks (session 13's unbounded search drove the joints to 33 times the
+    /// matrix and cut the timestep 3.1 times: README).
+    pub fn joint_kn_max(&self, emod_gpa: f64) -> f64 {
+        let s = &self.base.specimen;
+        let pair_m = s.rmin_mm * 1e-3 * (1.0 + s.radius_ratio);
+        self.joint_kn_max_ratio * emod_gpa / pair_m * self.base.matrix.radius_mult
+            / self.base.lamination.radius_mult
+    }
+
+    /// The bound on the joint stiffness in this problem's log knob space; `None` when the
+    /// joint normal stiffness is not one of its knobs.
+    fn bound(&self) -> Option<Bound> {
+        let kn = self.knobs.iter().position(|k| *k == Knob::JointKn)?;
+        let emod = self.knobs.iter().position(|k| *k == Knob::MatrixEmod);
+        // x[kn] - x[emod] <= ln(kn_max(E) / E); with the modulus fixed, x[kn] <= ln kn_max.
+        let b = match emod {
+            Some(_) => self.joint_kn_max(1.0).ln(),
+            None => self.joint_kn_max(self.base.matrix.emod_gpa).ln(),
+        };
+        Some(Bound { kn, emod, b })
+    }
+
+    /// Whether a point (knob values) has its joint stiffness at the bound, to 0.1%.
+    pub fn at_bound(&self, values: &[f64]) -> bool {
+        self.bound().is_some_and(|bd| {
+            let x = DVector::from_iterator(values.len(), values.iter().map(|v| v.ln()));
+            bd.slack(&x) < 1e-3
+        })
     }
 
     /// Whether an evaluation runs test `t` (0, 1: UCS parallel, perpendicular; 2, 3: point
@@ -990,6 +1097,19 @@ fn search(
     bar: &ProgressBar,
 ) -> anyhow::Result<Stage> {
     let n = problem.knobs.len();
+    let log = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|x| x.ln()));
+    let exp = |v: &DVector<f64>| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
+    // The joint-stiffness bound ([`Problem::joint_kn_max`]): a start outside it (a warm start
+    // from an unbounded calibration) is moved onto it, the joint stiffness alone.
+    let bound = problem.bound();
+    let x0 = match bound {
+        Some(bd) if !bd.admits(&x0) => {
+            let mut x = log(&x0);
+            bd.project(&mut x);
+            exp(&x)
+        }
+        _ => x0,
+    };
     let mut best = eval(problem, &[x0])?.remove(0);
     if !best.ok() {
         bail!(
@@ -1000,8 +1120,6 @@ fn search(
     }
     let initial = best.clone();
     let mut history = vec![best.objective];
-    let log = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|x| x.ln()));
-    let exp = |v: &DVector<f64>| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
     let status = |it: usize, e: &Evaluation| {
         bar.set_message(format!(
             "{label}iteration {it}: objective {:.4}, {}/{} targets within {:.0}%",
@@ -1022,12 +1140,19 @@ fn search(
         if !(re.is_finite() && rp.is_finite()) || re.abs().max(rp.abs()) < 0.02 {
             break;
         }
-        let x: Vec<f64> = problem
+        let mut x: Vec<f64> = problem
             .knobs
             .iter()
             .zip(&best.values)
             .map(|(k, v)| v * (-(if k.is_stiffness() { re } else { rp })).exp())
             .collect();
+        // Every stiffness moves alike, so the joints stay inside their bound unless the
+        // matrix modulus is not a knob.
+        if let Some(bd) = bound.filter(|bd| !bd.admits(&x)) {
+            let mut l = log(&x);
+            bd.project(&mut l);
+            x = exp(&l);
+        }
         let e = eval(problem, &[x])?.remove(0);
         if e.objective >= best.objective {
             break;
@@ -1104,7 +1229,7 @@ fn search(
             // Differences of residuals against the targets of the specimens they ran on
             // (the coarse problem's point-load targets are scaled).
             let on = jac_on.unwrap_or(problem);
-            let mut evals = eval(on, &points)?;
+            let mut evals = eval_admitted(on, bound, &points, eval)?;
             let r0 = match jac_on {
                 Some(c) => c.residuals(&evals.remove(0).sims),
                 None => r.clone(),
@@ -1138,13 +1263,45 @@ fn search(
             }
         }
         let j = jac.as_ref().expect("Jacobian set above");
-        let jtj = j.transpose() * j;
-        let mut a = jtj.clone();
-        for k in 0..n {
-            a[(k, k)] += lambda * jtj[(k, k)].max(1e-6);
-        }
-        let g = j.transpose() * &r;
-        let Some(step) = a.lu().solve(&(-g)) else {
+        // The damped least-squares step for residuals `r`, over every knob or (`along`: a
+        // basis of the steps allowed) within a subspace.
+        let lm = |along: Option<&DMatrix<f64>>, r: &DVector<f64>| -> Option<DVector<f64>> {
+            let jp = match along {
+                Some(p) => j * p,
+                None => j.clone(),
+            };
+            let jtj = jp.transpose() * &jp;
+            let mut a = jtj.clone();
+            for k in 0..jtj.nrows() {
+                a[(k, k)] += lambda * jtj[(k, k)].max(1e-6);
+            }
+            let g = jp.transpose() * r;
+            let z = a.lu().solve(&(-g))?;
+            Some(match along {
+                Some(p) => p * z,
+                None => z,
+            })
+        };
+        // The joint-stiffness bound. A step that would cross it is cut short on it when the
+        // point lies well inside (the linear model falls all along a damped step); from on or
+        // near it (within 2% of the joint stiffness), the step moves the joint stiffness onto
+        // it and then takes the least-squares step along it (the joint stiffness tied to the
+        // matrix modulus: the constraint active). A step away from it is taken as it is.
+        let step = match (bound, lm(None, &r)) {
+            (Some(bd), Some(s)) if bd.towards(&s) > bd.slack(&x) => {
+                let slack = bd.slack(&x).max(0.0);
+                if slack >= 0.02 {
+                    Some(&s * (slack / bd.towards(&s)))
+                } else {
+                    let mut onto = DVector::zeros(n);
+                    onto[bd.kn] = slack;
+                    let r_onto = &r + j * &onto;
+                    lm(Some(&bd.along(n)), &r_onto).map(|z| z + onto)
+                }
+            }
+            (_, s) => s,
+        };
+        let Some(step) = step else {
             lambda *= 10.0;
             rejected += 1;
             history.push(best.objective);
@@ -1153,7 +1310,15 @@ fn search(
         let cap = 2f64.ln();
         let big = step.amax();
         let step = if big > cap { step * (cap / big) } else { step };
-        let xn = &x + &step;
+        // A step that ends on the bound may end a rounding error outside it.
+        let mut xn = &x + &step;
+        let step = match bound.filter(|bd| bd.slack(&xn) < 0.0) {
+            Some(bd) => {
+                bd.project(&mut xn);
+                &xn - &x
+            }
+            None => step,
+        };
         let e = eval(problem, &[exp(&xn)])?.remove(0);
         if e.objective < best.objective {
             // Broyden's rank-one update of the Jacobian along the accepted step.
@@ -1179,6 +1344,31 @@ fn search(
         jac,
         stop,
     })
+}
+
+/// Evaluates the points the bound admits; every other one (a difference point across the
+/// joint-stiffness bound) gets a failed evaluation without being run, so that the Jacobian
+/// differences that knob one-sidedly from inside ([`central_jacobian`]).
+fn eval_admitted(
+    on: &Problem,
+    bound: Option<Bound>,
+    points: &[Vec<f64>],
+    eval: &mut impl FnMut(&Problem, &[Vec<f64>]) -> anyhow::Result<Vec<Evaluation>>,
+) -> anyhow::Result<Vec<Evaluation>> {
+    let inside = |v: &Vec<f64>| bound.is_none_or(|b| b.admits(v));
+    let run: Vec<Vec<f64>> = points.iter().filter(|v| inside(v)).cloned().collect();
+    let mut done = eval(on, &run)?.into_iter();
+    Ok(points
+        .iter()
+        .map(|v| match inside(v) {
+            true => done.next().expect("one evaluation per point run"),
+            false => on.score(
+                v.clone(),
+                [f64::NAN; 6],
+                vec!["outside the joint-stiffness bound (not run)".to_string()],
+            ),
+        })
+        .collect())
 }
 
 /// The Jacobian (log residuals by log knobs) at a point with residuals `r0` from its
@@ -1215,9 +1405,31 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             initial: problem.config_values[k],
             calibrated: out.best.values[k],
             lower: None,
-            upper: None,
+            // The joint stiffness's bound at the calibrated matrix modulus.
+            upper: (*knob == Knob::JointKn).then(|| {
+                let emod = match out.knobs.iter().position(|k| *k == Knob::MatrixEmod) {
+                    Some(e) => out.best.values[e],
+                    None => problem.base.matrix.emod_gpa,
+                };
+                problem.joint_kn_max(emod)
+            }),
         })
         .collect();
+    let bound_note = if out.knobs.contains(&Knob::JointKn) {
+        format!(
+            "The joint normal stiffness was kept at most {} times the matrix's normal \
+             stiffness per unit area at the mean disc pair (the Upper column: a weak plane is \
+             not stiffer than the rock it cuts){}. ",
+            problem.joint_kn_max_ratio,
+            if problem.at_bound(&out.best.values) {
+                "; it ended on that bound, where the fit would have the joints stiffer"
+            } else {
+                "; it ended inside it"
+            }
+        )
+    } else {
+        String::new()
+    };
     let targets = (0..6)
         .map(|k| {
             let (unit, f) = TARGET_UNITS[k];
@@ -1242,7 +1454,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
              Broyden updates. {}{}Each evaluation runs the UCS test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
              numbers; every block kept, valid or not, without the ISRM retest, and stopped \
-             at its through-going failure). {} simulations, {:.0} s on this machine; \
+             at its through-going failure). {}{} simulations, {:.0} s on this machine; \
              stopped: {}. {}{}",
             out.knobs.len(),
             out.knobs
@@ -1285,6 +1497,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             },
             problem.seeds.len(),
             problem.point_load_seeds.len(),
+            bound_note,
             out.simulations,
             out.wall_s,
             out.stop,
@@ -1540,6 +1753,125 @@ mod tests {
                 "{err}"
             );
         }
+    }
+
+    #[test]
+    fn the_joint_stiffness_bound_is_the_matrix_contact_stiffness_per_unit_area() {
+        let (mut study, problem) = problem();
+        // Shipped: rmin 0.7 mm, radius ratio 1.66, so R1 + R2 = 1.862 mm at the mean pair;
+        // the Tables 5-6 matrix (0.6 GPa) gives 322.2 GPa/m, the joints' 20 are inside.
+        assert_eq!(problem.joint_kn_max_ratio, 1.0);
+        let expected = 0.6 / (0.7e-3 * 2.66);
+        assert!((problem.joint_kn_max(0.6) / expected - 1.0).abs() < 1e-12);
+        assert!(!problem.at_bound(&problem.config_values));
+        let mut v = problem.config_values.clone();
+        v[1] = expected;
+        assert!(problem.at_bound(&v));
+        let bd = problem.bound().expect("the joint stiffness is a knob");
+        assert!(bd.admits(&v) && !bd.admits(&[v[0], v[1] * 1.001, 1.0, 1.0, 1.0, 1.0]));
+        // Along the bound the joint stiffness moves with the matrix modulus, the rest alone.
+        let p = bd.along(6);
+        assert_eq!(p.shape(), (6, 5));
+        for c in 0..5 {
+            assert_eq!(bd.towards(&p.column(c).into_owned()), 0.0, "column {c}");
+        }
+        // Contact areas scale with radius_mult: a joint twice as wide may be half as stiff.
+        let mut wide = problem.clone();
+        wide.base.lamination.radius_mult = 2.0;
+        assert!((wide.joint_kn_max(0.6) / expected - 0.5).abs() < 1e-12);
+        let lab = LabData::load(&study.lab_dir).unwrap();
+        for bad in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            study
+                .raw
+                .calibration
+                .get_or_insert_with(Default::default)
+                .joint_kn_max_ratio = bad;
+            let err = Problem::new(&study, &lab)
+                .err()
+                .expect("refused")
+                .to_string();
+            assert!(err.contains("calibration.joint_kn_max_ratio"), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_search_whose_optimum_lies_beyond_the_bound_ends_on_it_at_the_constrained_optimum() {
+        let (_, mut problem) = problem();
+        let star = problem.config_values.clone();
+        // The synthetic problem's optimum is the config's values, joints at 20 GPa/m against
+        // a matrix of 0.6 GPa: ln(kn/E) = 3.507. A ratio of 0.03 bounds ln(kn/E) at
+        // ln(0.03 / 1.862 mm) = 2.779, so the optimum lies c = -0.727 outside the bound.
+        problem.joint_kn_max_ratio = 0.03;
+        let bd = problem.bound().unwrap();
+        let c = bd.b - (star[1] / star[0]).ln();
+        assert!((c + 0.727).abs() < 1e-3, "{c}");
+        // The residuals of the two moduli are M (d_E, d_kn), M = [[1, 0.2], [0.2, 1]];
+        // minimising |M d|^2 with d_kn - d_E = c: a = (-1, 1) is an eigenvector of M^T M
+        // (eigenvalue 0.64), so d = (-c/2, c/2) and the objective is 0.32 c^2.
+        let optimum = 0.32 * c * c;
+        // From inside the bound (d_kn - d_E = -0.8), every target off.
+        let d: [f64; 6] = [0.3, -0.5, 0.2, -0.2, 0.1, -0.1];
+        let x0: Vec<f64> = star.iter().zip(d).map(|(s, d)| s * d.exp()).collect();
+        assert!(bd.admits(&x0));
+        let outside = std::cell::Cell::new(0);
+        let mut eval = synthetic(&problem, |v| {
+            outside.set(outside.get() + usize::from(!bd.admits(v)));
+            false
+        });
+        let stage = search(
+            &problem,
+            None,
+            x0,
+            None,
+            12,
+            "",
+            &mut eval,
+            &ProgressBar::hidden(),
+        )
+        .expect("the synthetic problem has no failures");
+        assert_eq!(outside.get(), 0, "no point outside the bound was run");
+        assert!(
+            problem.at_bound(&stage.best.values),
+            "{:?}",
+            stage.best.values
+        );
+        assert!(
+            (stage.best.objective / optimum - 1.0).abs() < 0.01,
+            "objective {} vs the constrained optimum {optimum}",
+            stage.best.objective
+        );
+        let dn: Vec<f64> = stage
+            .best
+            .values
+            .iter()
+            .zip(&star)
+            .map(|(x, s)| (x / s).ln())
+            .collect();
+        assert!(
+            (dn[0] + c / 2.0).abs() < 0.01 && (dn[1] - c / 2.0).abs() < 0.01,
+            "{dn:?}"
+        );
+        // The strengths, free of the bound, reach their optimum.
+        assert!(dn[2..].iter().all(|d| d.abs() < 0.01), "{dn:?}");
+        // Started outside (a warm start from an unbounded calibration), the search is moved
+        // onto the bound first and ends at the same point.
+        let d: [f64; 6] = [0.3, 0.2, 0.2, -0.2, 0.1, -0.1];
+        let x0: Vec<f64> = star.iter().zip(d).map(|(s, d)| s * d.exp()).collect();
+        assert!(!bd.admits(&x0));
+        let stage = search(
+            &problem,
+            None,
+            x0,
+            None,
+            12,
+            "",
+            &mut eval,
+            &ProgressBar::hidden(),
+        )
+        .unwrap();
+        assert_eq!(outside.get(), 0);
+        assert!((stage.best.objective / optimum - 1.0).abs() < 0.01);
+        assert!(stage.initial.values[1] < star[1] * 0.2f64.exp());
     }
 
     /// A synthetic calibration problem, linear in log space: the log residuals are

@@ -1002,6 +1002,17 @@ fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
             format!(" (missed: {})", missed.join(", "))
         }
     ));
+    if let Some(p) = cal.parameters.iter().find(|p| {
+        p.name == "lamination.kn_gpa_per_m" && p.upper.is_some_and(|u| p.calibrated >= 0.999 * u)
+    }) {
+        out.push(format!(
+            "The joint normal stiffness ended on its bound ({:.0} GPa/m, the matrix contacts' \
+             normal stiffness times the configured ratio): the fit would make the laminae \
+             stiffer than the rock, to take their compliance out of the perpendicular \
+             modulus, and the moduli it reached are the best the bounded model gives.",
+            p.calibrated
+        ));
+    }
     if let (Some(ep), Some(en)) = (get("E parallel"), get("E perpendicular")) {
         let (lab, model) = (en.target / ep.target, en.achieved / ep.achieved);
         out.push(format!(

@@ -105,6 +105,9 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         coarse_scale: coarse,
         fine_iterations,
         fitted: [true; 6],
+        // Shipped; the truth's joints (3,000 GPa/m) are a fifth of its matrix's (30 GPa over
+        // R1 + R2 = 1.862 mm: 16,100 GPa/m), so the bound does not bind.
+        joint_kn_max_ratio: 1.0,
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
