@@ -983,7 +983,14 @@ pub fn protocol_runs<'a>(study: &'a Study, run: &'a StudyRun) -> Vec<ProtocolRun
 }
 
 /// What the rock-level calibration could not reach, and why, from its own targets.
-fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
+///
+/// `secants`: the mean secant moduli (Pa, parallel and perpendicular) of the rock-level
+/// protocol's UCS twins at 10% and at 50% of the peak, and how many twins
+/// ([`rock_secants`]), which the anisotropy statement reads.
+fn calibration_limits(
+    cal: &crate::report::model::Calibration,
+    secants: Option<([f64; 2], [f64; 2], usize)>,
+) -> Vec<String> {
     let get = |name: &str| cal.targets.iter().find(|t| t.name == name);
     let mut out = Vec::new();
     let missed: Vec<&str> = cal
@@ -1015,15 +1022,42 @@ fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
     }
     if let (Some(ep), Some(en)) = (get("E parallel"), get("E perpendicular")) {
         let (lab, model) = (en.target / ep.target, en.achieved / ep.achieved);
+        let measured =
+            match secants {
+                Some((s10, s50, n)) if s10.iter().chain(&s50).all(|e| e.is_finite()) => {
+                    let (r10, r50) = (s10[1] / s10[0], s50[1] / s50[0]);
+                    format!(
+                " Measured on the {n} rock-level UCS twins (mean secant against the gauge, \
+                 parallel / perpendicular): {:.2} / {:.2} GPa at 10% of the peak (ratio \
+                 {r10:.2}), {:.2} / {:.2} GPa at 50% (ratio {r50:.2}). {}",
+                s10[0] * 1e-9,
+                s10[1] * 1e-9,
+                s50[0] * 1e-9,
+                s50[1] * 1e-9,
+                match (r10 <= 1.0, r50 <= 1.0) {
+                    (true, true) => "Both have the elastic order: the joints' compliance \
+                        makes the perpendicular softer.",
+                    (true, false) => "At small stress the model has the elastic order; its \
+                        ratio above 1 at half the peak is inelastic: the parallel specimens \
+                        soften before then (cracking, and joints opening across the laminae).",
+                    (false, _) => "The ratio is above 1 already at 10% of the peak, where an \
+                        elastic laminate puts it at most 1: the parallel specimens are \
+                        inelastic there too.",
+                }
+            )
+                }
+                _ => String::new(),
+            };
         out.push(format!(
             "Stiffness anisotropy: the lab's perpendicular modulus is {lab:.2} times its \
-             parallel one; the calibrated model gives {model:.2}. Smooth joints add compliance \
-             only in series across the laminae, so with an isotropic matrix the elastic \
-             (small-strain) modulus perpendicular is at most the parallel one. {}",
+             parallel one; the calibrated model gives {model:.2} on its calibration specimens. \
+             Smooth joints add compliance only in series across the laminae, so with an \
+             isotropic matrix the elastic (small-strain) modulus perpendicular is at most the \
+             parallel one. {}{measured}",
             if model > 1.0 {
                 "The model's ratio above 1 must then come from the inelastic part of its \
                  modulus, the secant at 50% of the peak (cracking and joint slip before that \
-                 point); which of the two was not examined."
+                 point)."
             } else {
                 "A ratio above 1 is out of its reach, and a least-squares fit splits the \
                  difference."
@@ -1046,6 +1080,25 @@ fn calibration_limits(cal: &crate::report::model::Calibration) -> Vec<String> {
         }
     }
     out
+}
+
+/// The mean secant moduli (Pa; parallel, perpendicular) of the UCS twins at 10% and at 50%
+/// of the peak, and how many UCS twins there are; `None` without a UCS twin.
+fn rock_secants(rock: &[Twin]) -> Option<([f64; 2], [f64; 2], usize)> {
+    let n = rock.iter().filter(|t| t.outcome.ucs.is_some()).count();
+    let at = |fraction: f64| {
+        Orientation::ALL.map(|o| {
+            let v: Vec<f64> = rock
+                .iter()
+                .filter(|t| t.job.orientation == o)
+                .filter_map(|t| t.outcome.ucs.as_ref())
+                .map(|u| u.secant_at(fraction))
+                .filter(|e| e.is_finite())
+                .collect();
+            crate::analysis::stats::mean(&v).unwrap_or(f64::NAN)
+        })
+    };
+    (n > 0).then(|| (at(0.1), at(0.5), n))
 }
 
 /// How many mean disc diameters a lamina is thick; below about 4 a lamina is a column of one or
@@ -1156,7 +1209,7 @@ pub fn report_input(
     let mut extra = run
         .calibrated
         .as_ref()
-        .map(|c| calibration_limits(&c.file.record))
+        .map(|c| calibration_limits(&c.file.record, rock_secants(&c.rock)))
         .unwrap_or_default();
     extra.extend(lamina_resolution(study));
     let studies =
@@ -1232,5 +1285,91 @@ mod fit_tests {
         let flat = |k: f64| k.powf(0.3);
         let k = secant_scale(Some((1.0, flat(1.0))), (2.0, flat(2.0)), 10.0 * flat(2.0));
         assert!((k - 8.0).abs() < 1e-9, "{k}");
+    }
+}
+
+#[cfg(test)]
+mod limits_tests {
+    use super::calibration_limits;
+    use crate::report::model::{CalibratedParameter, Calibration, CalibrationTarget};
+
+    fn calibration(e_model: [f64; 2], kn: f64, kn_upper: Option<f64>) -> Calibration {
+        let target = |name: &str, target: f64, achieved: f64| CalibrationTarget {
+            name: name.into(),
+            unit: "GPa".into(),
+            target,
+            achieved,
+            tolerance: 0.05 * target,
+            hit: (achieved - target).abs() <= 0.05 * target,
+        };
+        Calibration {
+            method: String::new(),
+            parameters: vec![CalibratedParameter {
+                name: "lamination.kn_gpa_per_m".into(),
+                unit: "GPa/m".into(),
+                initial: 20.0,
+                calibrated: kn,
+                lower: None,
+                upper: kn_upper,
+            }],
+            targets: vec![
+                target("E parallel", 5.02, e_model[0]),
+                target("E perpendicular", 7.13, e_model[1]),
+            ],
+            iterations: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_limits_say_when_the_joint_stiffness_bound_binds_and_what_the_secants_measure() {
+        let text = |c: &Calibration, s| calibration_limits(c, s).join("\n");
+        // The joints on their bound (to 0.1%), and well inside it, and with no bound.
+        let on = text(&calibration([4.5, 6.5], 4237.0, Some(4237.4)), None);
+        assert!(on.contains("ended on its bound (4237 GPa/m"), "{on}");
+        let inside = text(&calibration([4.5, 6.5], 3647.0, Some(4237.4)), None);
+        assert!(!inside.contains("bound"), "{inside}");
+        assert!(!text(&calibration([4.5, 6.5], 4237.0, None), None).contains("bound"));
+        // The model's ratio 6.5 / 4.5 > 1 with the elastic order at 10% of the peak: an
+        // inelastic ratio, stated with the twins' numbers in GPa.
+        let inelastic = text(
+            &calibration([4.5, 6.5], 3647.0, None),
+            Some(([9.65e9, 7.97e9], [4.15e9, 6.76e9], 24)),
+        );
+        assert!(
+            inelastic.contains("the calibrated model gives 1.44"),
+            "{inelastic}"
+        );
+        assert!(
+            inelastic.contains("24 rock-level UCS twins")
+                && inelastic.contains("9.65 / 7.97 GPa at 10% of the peak (ratio 0.83)")
+                && inelastic.contains("4.15 / 6.76 GPa at 50% (ratio 1.63)")
+                && inelastic.contains("its ratio above 1 at half the peak is inelastic"),
+            "{inelastic}"
+        );
+        // Above 1 already at 10%: inelastic there too; both below 1: the elastic order.
+        let early = text(
+            &calibration([4.5, 6.5], 3647.0, None),
+            Some(([5.55e9, 8.49e9], [4.15e9, 6.76e9], 24)),
+        );
+        assert!(
+            early.contains("above 1 already at 10% of the peak"),
+            "{early}"
+        );
+        let elastic = text(
+            &calibration([7.7, 4.5], 3647.0, None),
+            Some(([9.65e9, 7.97e9], [7.81e9, 7.16e9], 24)),
+        );
+        assert!(
+            elastic.contains("out of its reach") && elastic.contains("Both have the elastic order"),
+            "{elastic}"
+        );
+        // No twin secants (no UCS twin, or a curve without a gauge): nothing measured is said.
+        let none = text(&calibration([7.7, 4.5], 3647.0, None), None);
+        assert!(!none.contains("Measured"), "{none}");
+        let nan = text(
+            &calibration([7.7, 4.5], 3647.0, None),
+            Some(([f64::NAN, 7.97e9], [7.81e9, 7.16e9], 24)),
+        );
+        assert!(!nan.contains("Measured"), "{nan}");
     }
 }

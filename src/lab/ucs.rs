@@ -88,6 +88,31 @@ impl UcsResult {
     pub fn modulus(&self) -> f64 {
         self.e_secant
     }
+
+    /// The secant modulus (Pa) at `fraction` of the peak against the gauge strain, on the
+    /// loading branch (the recorded curve up to its first maximum); `e_secant` is this at
+    /// 0.5. At a small fraction it reads the nearly elastic modulus, before cracking (the
+    /// stiffness anisotropy of an elastic laminate), at 0.5 what cracking has added by then.
+    /// NaN without a gauge record.
+    pub fn secant_at(&self, fraction: f64) -> f64 {
+        if self.gauge_strain.len() != self.curve.len() || self.curve.is_empty() {
+            return f64::NAN;
+        }
+        // The first maximum, as the test records its peak (a later equal stress is not it).
+        let peak_idx = self.curve.iter().enumerate().fold(0, |best, (i, c)| {
+            if c[1] > self.curve[best][1] {
+                i
+            } else {
+                best
+            }
+        });
+        let branch: Vec<[f64; 2]> = self.gauge_strain[..=peak_idx]
+            .iter()
+            .zip(&self.curve)
+            .map(|(e, c)| [*e, c[1]])
+            .collect();
+        secant(&branch, self.curve[peak_idx][1], fraction)
+    }
 }
 
 /// Runs the test on a bonded specimen (any walls it has are replaced by the platens).
@@ -238,24 +263,32 @@ pub fn moduli(curve: &[[f64; 2]], peak: f64) -> (f64, f64) {
     } else {
         f64::NAN
     };
-    let half = 0.5 * peak;
-    let secant = curve
+    let secant = secant(curve, peak, 0.5);
+    (if tangent.is_nan() { secant } else { tangent }, secant)
+}
+
+/// The secant modulus at `fraction` of `peak` on the loading branch `curve` of (strain,
+/// stress) points: that stress over the strain where the branch first reaches it,
+/// interpolated linearly between the two points around it; NaN if it never does or the
+/// strain there is not positive.
+pub fn secant(curve: &[[f64; 2]], peak: f64, fraction: f64) -> f64 {
+    let level = fraction * peak;
+    curve
         .iter()
-        .position(|c| c[1] >= half)
+        .position(|c| c[1] >= level)
         .map(|i| {
             let [e1, s1] = curve[i];
             let strain = match i.checked_sub(1).map(|j| curve[j]) {
-                Some([e0, s0]) if s1 > s0 => e0 + (e1 - e0) * (half - s0) / (s1 - s0),
+                Some([e0, s0]) if s1 > s0 => e0 + (e1 - e0) * (level - s0) / (s1 - s0),
                 _ => e1,
             };
             if strain > 0.0 {
-                half / strain
+                level / strain
             } else {
                 f64::NAN
             }
         })
-        .unwrap_or(f64::NAN);
-    (if tangent.is_nan() { secant } else { tangent }, secant)
+        .unwrap_or(f64::NAN)
 }
 
 #[cfg(test)]
@@ -300,6 +333,56 @@ mod tests {
         assert!((t / e2 - 1.0).abs() < 1e-9, "tangent {t}");
         let secant = 15e6 / (12e6 / e1 + 3e6 / e2);
         assert!((s / secant - 1.0).abs() < 1e-9, "secant {s} vs {secant}");
+    }
+
+    #[test]
+    fn a_result_reads_its_secant_at_any_fraction_of_the_peak_on_the_gauge_branch() {
+        // The branch of the test above against the platen strain, then past the peak down to
+        // 20 MPa and up to 30 MPa again (a later equal stress is not the peak); the gauge
+        // reads 0.8 of the platen strain (the platens' seating is outside it).
+        let (e1, e2) = (8e9, 2e9);
+        let y = [12e6 / e1, 12e6];
+        let top = [y[0] + 18e6 / e2, 30e6];
+        let curve = polyline(
+            &[
+                [0.0, 0.0],
+                y,
+                top,
+                [top[0] + 0.001, 20e6],
+                [top[0] + 0.002, 30e6],
+            ],
+            50,
+        );
+        let result = super::UcsResult {
+            ucs: 30e6,
+            strain_at_peak: top[0],
+            e_tangent: f64::NAN,
+            e_secant: f64::NAN,
+            e_tangent_platen: f64::NAN,
+            gauge_strain: curve.iter().map(|c| 0.8 * c[0]).collect(),
+            curve,
+            cracks: Default::default(),
+            cracks_at_peak: Default::default(),
+            steps: 0,
+            dt: 0.0,
+            width: 0.054,
+            height: 0.125,
+            stopped_by: "post-peak drop".into(),
+            strain_per_step: 0.0,
+        };
+        // At 10% (3 MPa) the first segment's modulus over the gauge's 0.8; at 50% the closed
+        // form above over 0.8.
+        let at10 = result.secant_at(0.1);
+        assert!((at10 / (e1 / 0.8) - 1.0).abs() < 1e-9, "{at10}");
+        let at50 = result.secant_at(0.5);
+        let expected = 15e6 / (0.8 * (12e6 / e1 + 3e6 / e2));
+        assert!((at50 / expected - 1.0).abs() < 1e-9, "{at50} vs {expected}");
+        // Without a gauge record there is no gauge modulus.
+        let none = super::UcsResult {
+            gauge_strain: Vec::new(),
+            ..result
+        };
+        assert!(none.secant_at(0.1).is_nan());
     }
 
     #[test]
