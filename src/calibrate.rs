@@ -1818,17 +1818,20 @@ mod tests {
             outside.set(outside.get() + usize::from(!bd.admits(v)));
             false
         });
-        let stage = search(
-            &problem,
-            None,
-            x0,
-            None,
-            12,
-            "",
-            &mut eval,
-            &ProgressBar::hidden(),
-        )
-        .expect("the synthetic problem has no failures");
+        let mut run = |x0: Vec<f64>| {
+            search(
+                &problem,
+                None,
+                x0,
+                None,
+                12,
+                "",
+                &mut eval,
+                &ProgressBar::hidden(),
+            )
+            .expect("the synthetic problem has no failures")
+        };
+        let stage = run(x0);
         assert_eq!(outside.get(), 0, "no point outside the bound was run");
         assert!(
             problem.at_bound(&stage.best.values),
@@ -1858,18 +1861,9 @@ mod tests {
         let d: [f64; 6] = [0.3, 0.2, 0.2, -0.2, 0.1, -0.1];
         let x0: Vec<f64> = star.iter().zip(d).map(|(s, d)| s * d.exp()).collect();
         assert!(!bd.admits(&x0));
-        let stage = search(
-            &problem,
-            None,
-            x0,
-            None,
-            12,
-            "",
-            &mut eval,
-            &ProgressBar::hidden(),
-        )
-        .unwrap();
+        let stage = run(x0);
         assert_eq!(outside.get(), 0);
+        assert!(problem.at_bound(&stage.best.values));
         assert!((stage.best.objective / optimum - 1.0).abs() < 0.01);
         assert!(stage.initial.values[1] < star[1] * 0.2f64.exp());
     }
