@@ -415,6 +415,11 @@ pub struct Problem {
     pub joint_kn_max_ratio: f64,
 }
 
+/// A point's knob values in the search's log space.
+fn log_knobs(values: &[f64]) -> DVector<f64> {
+    DVector::from_iterator(values.len(), values.iter().map(|v| v.ln()))
+}
+
 /// The search's one inequality constraint, in log knob space: `x[kn] - x[emod] <= b` (the
 /// joint normal stiffness at most a multiple of the matrix modulus), or `x[kn] <= b` when the
 /// matrix modulus is not a knob of the problem.
@@ -438,8 +443,7 @@ impl Bound {
 
     /// Whether the point (knob values) lies inside, to rounding.
     fn admits(&self, values: &[f64]) -> bool {
-        let x = DVector::from_iterator(values.len(), values.iter().map(|v| v.ln()));
-        self.slack(&x) >= -1e-9
+        self.slack(&log_knobs(values)) >= -1e-9
     }
 
     /// Moves a log point outside the bound onto it, along the joint stiffness alone.
@@ -711,10 +715,8 @@ impl Problem {
 
     /// Whether a point (knob values) has its joint stiffness at the bound, to 0.1%.
     pub fn at_bound(&self, values: &[f64]) -> bool {
-        self.bound().is_some_and(|bd| {
-            let x = DVector::from_iterator(values.len(), values.iter().map(|v| v.ln()));
-            bd.slack(&x) < 1e-3
-        })
+        self.bound()
+            .is_some_and(|bd| bd.slack(&log_knobs(values)) < 1e-3)
     }
 
     /// Whether an evaluation runs test `t` (0, 1: UCS parallel, perpendicular; 2, 3: point
@@ -1097,7 +1099,7 @@ fn search(
     bar: &ProgressBar,
 ) -> anyhow::Result<Stage> {
     let n = problem.knobs.len();
-    let log = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|x| x.ln()));
+    let log = log_knobs;
     let exp = |v: &DVector<f64>| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
     // The joint-stiffness bound ([`Problem::joint_kn_max`]): a start outside it (a warm start
     // from an unbounded calibration) is moved onto it, the joint stiffness alone.

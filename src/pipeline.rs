@@ -1023,31 +1023,7 @@ fn calibration_limits(
     if let (Some(ep), Some(en)) = (get("E parallel"), get("E perpendicular")) {
         let (lab, model) = (en.target / ep.target, en.achieved / ep.achieved);
         let measured =
-            match secants {
-                Some((s10, s50, n)) if s10.iter().chain(&s50).all(|e| e.is_finite()) => {
-                    let (r10, r50) = (s10[1] / s10[0], s50[1] / s50[0]);
-                    format!(
-                " Measured on the {n} rock-level UCS twins (mean secant against the gauge, \
-                 parallel / perpendicular): {:.2} / {:.2} GPa at 10% of the peak (ratio \
-                 {r10:.2}), {:.2} / {:.2} GPa at 50% (ratio {r50:.2}). {}",
-                s10[0] * 1e-9,
-                s10[1] * 1e-9,
-                s50[0] * 1e-9,
-                s50[1] * 1e-9,
-                match (r10 <= 1.0, r50 <= 1.0) {
-                    (true, true) => "Both have the elastic order: the joints' compliance \
-                        makes the perpendicular softer.",
-                    (true, false) => "At small stress the model has the elastic order; its \
-                        ratio above 1 at half the peak is inelastic: the parallel specimens \
-                        soften before then (cracking, and joints opening across the laminae).",
-                    (false, _) => "The ratio is above 1 already at 10% of the peak, where an \
-                        elastic laminate puts it at most 1: the parallel specimens are \
-                        inelastic there too.",
-                }
-            )
-                }
-                _ => String::new(),
-            };
+            secants.map_or_else(String::new, |(s10, s50, n)| secant_statement(s10, s50, n));
         out.push(format!(
             "Stiffness anisotropy: the lab's perpendicular modulus is {lab:.2} times its \
              parallel one; the calibrated model gives {model:.2} on its calibration specimens. \
@@ -1080,6 +1056,38 @@ fn calibration_limits(
         }
     }
     out
+}
+
+/// What the twins' mean secant moduli (Pa; parallel, perpendicular) at 10% and at 50% of the
+/// peak say of the order of the moduli, from `n` UCS twins; empty unless all four are finite.
+fn secant_statement(s10: [f64; 2], s50: [f64; 2], n: usize) -> String {
+    if !s10.iter().chain(&s50).all(|e| e.is_finite()) {
+        return String::new();
+    }
+    let (r10, r50) = (s10[1] / s10[0], s50[1] / s50[0]);
+    let order = match (r10 <= 1.0, r50 <= 1.0) {
+        (true, true) => {
+            "Both have the elastic order: the joints' compliance makes the perpendicular softer."
+        }
+        (true, false) => {
+            "At small stress the model has the elastic order; its ratio above 1 at half the \
+             peak is inelastic: the parallel specimens soften before then (cracking, and joints \
+             opening across the laminae)."
+        }
+        (false, _) => {
+            "The ratio is above 1 already at 10% of the peak, where an elastic laminate puts it \
+             at most 1: the parallel specimens are inelastic there too."
+        }
+    };
+    format!(
+        " Measured on the {n} rock-level UCS twins (mean secant against the gauge, parallel / \
+         perpendicular): {:.2} / {:.2} GPa at 10% of the peak (ratio {r10:.2}), {:.2} / {:.2} \
+         GPa at 50% (ratio {r50:.2}). {order}",
+        s10[0] * 1e-9,
+        s10[1] * 1e-9,
+        s50[0] * 1e-9,
+        s50[1] * 1e-9,
+    )
 }
 
 /// The mean secant moduli (Pa; parallel, perpendicular) of the UCS twins at 10% and at 50%
