@@ -533,6 +533,85 @@ fn orientation_mean(v: &[(Orientation, f64)], o: Orientation) -> f64 {
     xs.iter().sum::<f64>() / xs.len().max(1) as f64
 }
 
+/// The R2 budget of one test in words: where the misfit comes from, what bounds the R2, and
+/// what the tests find (`analysis::budget`).
+pub fn budget_statement(
+    b: &crate::analysis::R2Budget,
+    quantity: &str,
+    unit: &str,
+    digits: usize,
+) -> String {
+    let f = |ss: f64| format!("{:.3}", ss / b.ss_total);
+    let mut text = format!(
+        "{quantity}, where the misfit comes from (fractions of the lab's sum of squares, adding \
+         up to 1 - R2 = {:.3}): the lab's own scatter within an orientation {}, the \
+         simulation's bias of the orientation means {}, the twins' packing scatter {}, their \
+         chance correlation with the lab {}. No prediction that gives every specimen of an \
+         orientation one value can exceed R2 = {:.3}; predicted by the mean of its \
+         orientation's twins, each specimen would give R2 = {:.3}; over every pairing of the \
+         twins with the specimens the R2 averages {:.3} (here {:.3}).",
+        1.0 - b.r2,
+        f(b.ss_lab_scatter),
+        f(b.ss_group_bias),
+        f(b.ss_sim_scatter),
+        f(b.ss_cross),
+        b.r2_ceiling,
+        b.r2_group_means,
+        b.r2_unpaired,
+        b.r2,
+    );
+    let found = b.findings(quantity, unit, digits);
+    if found.is_empty() {
+        let n: Vec<String> = b.groups.iter().map(|g| g.n.to_string()).collect();
+        text.push_str(&format!(
+            " Within each orientation the tests find no difference between lab and simulation \
+             in mean or scatter (5% family-wise; n = {}).",
+            n.join(" and ")
+        ));
+        // Named only when it is suggestive (p < 0.1): a p of 0.6 is not close to anything.
+        if let Some(c) = b.closest().filter(|c| c.p < 0.1) {
+            text.push_str(&format!(
+                " Closest to a finding: {quantity} {}, {} ratio {:.2}, p = {} against the {} \
+                 that Holm's rule asks of the smallest of the {} tests; with so few specimens \
+                 only large differences can be shown.",
+                c.orientation.as_str(),
+                c.what,
+                c.ratio,
+                crate::analysis::budget::p_text(c.p),
+                crate::analysis::budget::p_text(c.threshold),
+                c.tests
+            ));
+        }
+    } else {
+        text.push(' ');
+        text.push_str(&found.join(" "));
+    }
+    // A model whose twins were draws of the lab's rock would scatter as the lab does: the
+    // excess over the lab's scatter is what the model adds.
+    let excess = b.ss_sim_scatter - b.ss_lab_scatter;
+    if excess.max(b.ss_group_bias) <= 0.05 * b.ss_total {
+        text.push_str(
+            " Neither the bias nor any excess scatter of the twins over the lab's is large \
+             (each at most 0.05 of the lab's sum of squares).",
+        );
+    } else if excess > b.ss_group_bias {
+        text.push_str(&format!(
+            " The twins scatter more than the lab specimens ({:.3} against {:.3}), and that \
+             excess outweighs the bias: one packing is a noisier draw of the model than a lab \
+             specimen is of the rock, and that noise, more than the calibrated level, is what \
+             the model adds to the misfit.",
+            b.ss_sim_scatter / b.ss_total,
+            b.ss_lab_scatter / b.ss_total
+        ));
+    } else {
+        text.push_str(
+            " The bias outweighs any excess scatter of the twins over the lab's: the calibrated \
+             level is the larger part of what the model adds to the misfit.",
+        );
+    }
+    text
+}
+
 /// "What makes them differ": statements computed from this run's numbers.
 pub fn discrepancy(
     study: &Study,
@@ -565,6 +644,12 @@ pub fn discrepancy(
         p.lab_mean,
         100.0 * p.sim_mean / p.lab_mean
     ));
+    let [bu, bp] = crate::report::model::budgets(&input.ucs, &input.point_load);
+    for (b, quantity, unit, digits) in [(bu, "UCS", "MPa", 2), (bp, "Point-load force", "kN", 3)] {
+        if let Some(b) = b {
+            out.push(budget_statement(&b, quantity, unit, digits));
+        }
+    }
     let e_sim: Vec<(Orientation, f64)> = input
         .ucs
         .iter()
@@ -1379,5 +1464,99 @@ mod limits_tests {
             Some(([f64::NAN, 7.97e9], [7.81e9, 7.16e9], 24)),
         );
         assert!(!nan.contains("Measured"), "{nan}");
+    }
+}
+
+#[cfg(test)]
+mod budget_statement_tests {
+    use super::budget_statement;
+    use crate::analysis::R2Budget;
+    use crate::data::Orientation::{Parallel as Par, Perpendicular as Perp};
+
+    /// The shipped run's point-load rows (reports/summary.json at 50d1576): lab and twin
+    /// forces in kN. Checked by hand from them: SS_tot 0.6000625, lab scatter 0.105.
+    const SHIPPED_PL: [(bool, f64, f64); 10] = [
+        (true, 0.40, 0.094_522_423_069_765_01),
+        (true, 0.35, 0.215_345_114_214_698_18),
+        (true, 0.30, 0.115_172_573_621_459_16),
+        (true, 0.45, 0.259_192_166_598_050_9),
+        (true, 0.30, 0.206_607_083_958_745_83),
+        (false, 0.80, 0.417_349_651_090_788_5),
+        (false, 0.75, 0.409_150_873_136_684_3),
+        (false, 0.875, 1.302_283_553_989_421_3),
+        (false, 1.00, 1.887_836_420_138_006_5),
+        (false, 0.60, 1.020_905_268_171_373_3),
+    ];
+
+    #[test]
+    fn the_statement_gives_the_shares_the_bounds_and_the_findings() {
+        let rows: Vec<_> = SHIPPED_PL
+            .iter()
+            .map(|&(par, lab, sim)| (if par { Par } else { Perp }, lab, sim))
+            .collect();
+        let b = R2Budget::compute(&rows).unwrap();
+        assert!((b.ss_total - 0.600_062_5).abs() < 1e-9);
+        assert!((b.ss_lab_scatter - 0.105).abs() < 1e-9);
+        assert!((b.r2_ceiling - (1.0 - 0.105 / 0.600_062_5)).abs() < 1e-12);
+        let text = budget_statement(&b, "Point-load force", "kN", 3);
+        assert!(
+            text.contains(&format!("can exceed R2 = {:.3}", b.r2_ceiling)),
+            "{text}"
+        );
+        assert!(text.contains(&format!(
+            "the twins' packing scatter {:.3}",
+            b.ss_sim_scatter / b.ss_total
+        )));
+        // The parallel twins are at 47% of the lab's level, but with 5 specimens a side the
+        // Welch p (0.014) misses Holm's 0.0125: no finding, and the statement says how close.
+        assert!(b
+            .groups
+            .iter()
+            .all(|g| !g.mean_differs && !g.scatter_differs));
+        assert!(text.contains("the tests find no difference"), "{text}");
+        assert!(
+            text.contains("Closest to a finding: Point-load force parallel, mean ratio 0.47"),
+            "{text}"
+        );
+        assert!(text.contains("against the 0.0125"), "{text}");
+        assert!(text.contains("that excess outweighs the bias"), "{text}");
+        // The shipped run's figures (session 15 notes): R2 -1.669, ceiling 0.825, orientation
+        // means 0.208.
+        assert!((b.r2 - -1.6686).abs() < 1e-4 && (b.r2_group_means - 0.2078).abs() < 1e-4);
+
+        // The same lab values with a bias hidden in the parallel twins: each exactly half its
+        // specimen (the lab's scatter, half its level). Found, and named; nothing else.
+        let half: Vec<_> = rows
+            .iter()
+            .map(|r| (r.0, r.1, if r.0 == Par { 0.5 * r.1 } else { r.1 }))
+            .collect();
+        let b = R2Budget::compute(&half).unwrap();
+        let text = budget_statement(&b, "Point-load force", "kN", 3);
+        assert!(b.groups[0].mean_differs && !b.groups[0].scatter_differs);
+        assert!(!b.groups[1].mean_differs && !b.groups[1].scatter_differs);
+        assert!(
+            text.contains("Point-load force parallel: the simulation is biased, 50% of the lab's"),
+            "{text}"
+        );
+        assert!(!text.contains("Closest to a finding"), "{text}");
+
+        // Twins that are the lab values themselves: nothing to find, and no bias.
+        let same: Vec<_> = rows.iter().map(|r| (r.0, r.1, r.1)).collect();
+        let b = R2Budget::compute(&same).unwrap();
+        let text = budget_statement(&b, "Point-load force", "kN", 3);
+        assert!(text.contains("the tests find no difference"), "{text}");
+        assert!(text.contains("; n = 5 and 5)"), "{text}");
+        assert!(!text.contains("Closest to a finding"), "{text}");
+        assert!(
+            text.contains("Neither the bias nor any excess scatter"),
+            "{text}"
+        );
+
+        // Twins at 1.5 times the lab, each: the bias outweighs (no excess scatter beyond the
+        // lab's times 1.5^2).
+        let high: Vec<_> = rows.iter().map(|r| (r.0, r.1, 1.5 * r.1)).collect();
+        let b = R2Budget::compute(&high).unwrap();
+        let text = budget_statement(&b, "Point-load force", "kN", 3);
+        assert!(text.contains("The bias outweighs"), "{text}");
     }
 }

@@ -1,7 +1,11 @@
-//! Analysis of lab and simulated results: summary statistics and the lab-data audit.
+//! Analysis of lab and simulated results: summary statistics, the R2 budget of a prediction
+//! (with the t and F distributions its tests need) and the lab-data audit.
 
 pub mod audit;
+pub mod budget;
+pub mod dist;
 pub mod stats;
 
 pub use audit::{audit, Finding};
+pub use budget::{GroupComparison, R2Budget};
 pub use stats::{linear_fit, mean, sample_sd, Stats, StatsError};

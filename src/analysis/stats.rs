@@ -28,6 +28,14 @@ pub enum StatsError {
         /// Which set of values.
         what: &'static str,
     },
+    /// A value that must be positive (a strength or force) is not (or is not finite).
+    #[error("{what}[{index}] is not a positive number")]
+    NotPositive {
+        /// Which set of values.
+        what: &'static str,
+        /// Position of the value.
+        index: usize,
+    },
     /// A NaN or infinite input.
     #[error("{what}[{index}] is not finite")]
     NotFinite {

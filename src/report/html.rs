@@ -262,6 +262,95 @@ struct ProtocolView {
     point_load: Vec<PlViewRow>,
     fig17: ScatterView,
     fig17_file: String,
+    budget: Option<BudgetView>,
+}
+
+/// One test's R2 budget, each share a fraction of the lab's total sum of squares (the four
+/// add up to 1 - R2).
+#[derive(Serialize)]
+struct BudgetRow {
+    test: &'static str,
+    r2: String,
+    r2_unpaired: String,
+    r2_group_means: String,
+    r2_ceiling: String,
+    lab_share: String,
+    bias_share: String,
+    twins_share: String,
+    cross_share: String,
+}
+
+/// One test and orientation of a budget: lab against twins.
+#[derive(Serialize)]
+struct BudgetGroupRow {
+    test: &'static str,
+    orientation: &'static str,
+    unit: &'static str,
+    n: usize,
+    lab: String,
+    sim: String,
+    mean_ratio: String,
+    mean_p: String,
+    scatter_ratio: String,
+    scatter_p: String,
+    verdict: String,
+}
+
+#[derive(Serialize)]
+struct BudgetView {
+    rows: Vec<BudgetRow>,
+    groups: Vec<BudgetGroupRow>,
+    findings: Vec<String>,
+}
+
+fn budget_view(budgets: &[Option<crate::analysis::R2Budget>; 2]) -> Option<BudgetView> {
+    use crate::analysis::budget::p_text;
+    let mut view = BudgetView {
+        rows: Vec::new(),
+        groups: Vec::new(),
+        findings: Vec::new(),
+    };
+    for (b, test, quantity, unit, d) in [
+        (&budgets[0], "UCS", "UCS", "MPa", 2),
+        (&budgets[1], "Point load", "Point-load force", "kN", 3),
+    ] {
+        let Some(b) = b else { continue };
+        let share = |ss: f64| fixed(ss / b.ss_total, 3);
+        view.rows.push(BudgetRow {
+            test,
+            r2: fixed(b.r2, 3),
+            r2_unpaired: fixed(b.r2_unpaired, 3),
+            r2_group_means: fixed(b.r2_group_means, 3),
+            r2_ceiling: fixed(b.r2_ceiling, 3),
+            lab_share: share(b.ss_lab_scatter),
+            bias_share: share(b.ss_group_bias),
+            twins_share: share(b.ss_sim_scatter),
+            cross_share: share(b.ss_cross),
+        });
+        for g in &b.groups {
+            let verdict = match (g.mean_differs, g.scatter_differs) {
+                (true, true) => "biased; scatter differs",
+                (true, false) => "biased",
+                (false, true) => "scatter differs",
+                (false, false) => "no difference found",
+            };
+            view.groups.push(BudgetGroupRow {
+                test,
+                orientation: g.orientation.as_str(),
+                unit,
+                n: g.n,
+                lab: format!("{} \u{b1} {}", fixed(g.lab_mean, d), fixed(g.lab_sd, d)),
+                sim: format!("{} \u{b1} {}", fixed(g.sim_mean, d), fixed(g.sim_sd, d)),
+                mean_ratio: fixed(g.mean_ratio, 2),
+                mean_p: p_text(g.mean_p),
+                scatter_ratio: fixed(g.scatter_ratio, 2),
+                scatter_p: p_text(g.scatter_p),
+                verdict: verdict.to_string(),
+            });
+        }
+        view.findings.extend(b.findings(quantity, unit, d));
+    }
+    (!view.rows.is_empty()).then_some(view)
 }
 
 #[derive(Serialize)]
@@ -554,6 +643,7 @@ fn protocols_view(input: &ReportInput, figures: &[ProtocolFigure]) -> Option<Pro
                     caption,
                 ),
                 fig17_file: f.file.clone(),
+                budget: budget_view(&p.budgets()),
             }
         })
         .collect();

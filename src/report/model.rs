@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::{mean, Finding, Stats, StatsError};
+use crate::analysis::{mean, Finding, R2Budget, Stats, StatsError};
 use crate::data::{LabData, Orientation, Printed};
 
 use super::error::ReportError;
@@ -451,6 +451,31 @@ pub struct Protocol {
     pub stats: StudyStats,
     /// Leave-one-out predictions, when the protocol was calibrated.
     pub loo: Option<Loo>,
+}
+
+/// The R2 budgets (`analysis::budget`) of UCS strength and point-load failure force of a
+/// prediction's rows; `None` for a test whose rows give none (too few, or no lab spread).
+pub fn budgets(ucs: &[UcsRow], point_load: &[PlRow]) -> [Option<R2Budget>; 2] {
+    let u: Vec<(Orientation, f64, f64)> = ucs
+        .iter()
+        .map(|r| (r.orientation, r.lab_mpa, r.sim_mpa))
+        .collect();
+    let p: Vec<(Orientation, f64, f64)> = point_load
+        .iter()
+        .map(|r| (r.orientation, r.lab_force_kn, r.sim_force_kn))
+        .collect();
+    [R2Budget::compute(&u).ok(), R2Budget::compute(&p).ok()]
+}
+
+impl Protocol {
+    /// The R2 budgets of a prediction ([`budgets`]). A fit has none: its twins were fitted to
+    /// the lab values, so their scatter is not the model's.
+    pub fn budgets(&self) -> [Option<R2Budget>; 2] {
+        match self.kind {
+            ProtocolKind::Prediction => budgets(&self.ucs, &self.point_load),
+            ProtocolKind::Fit => [None, None],
+        }
+    }
 }
 
 /// Everything the report shows. Filled by the pipeline; the report shows these numbers and

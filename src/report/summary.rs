@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::Finding;
+use crate::analysis::{Finding, R2Budget};
 
 use super::error::{ReportError, Result};
 use super::model::{
@@ -46,6 +46,13 @@ pub struct SummaryProtocol {
     pub loo_r2_ucs: Option<f64>,
     /// The same for the leave-one-out predictions of point load, `null` without them.
     pub loo_r2_pl: Option<f64>,
+    /// Where the UCS misfit of a prediction comes from (`analysis::budget`); `null` for a
+    /// fit or without enough values.
+    #[serde(default)]
+    pub budget_ucs: Option<R2Budget>,
+    /// The same for the point-load failure force.
+    #[serde(default)]
+    pub budget_pl: Option<R2Budget>,
 }
 
 /// The content of `summary.json`.
@@ -89,13 +96,18 @@ impl Summary {
             protocols: input
                 .protocols
                 .iter()
-                .map(|p| SummaryProtocol {
-                    key: p.key.clone(),
-                    kind: p.kind,
-                    r2_ucs: p.stats.ucs.r2,
-                    r2_pl: p.stats.point_load.r2,
-                    loo_r2_ucs: p.loo.as_ref().map(|l| l.stats.ucs.r2),
-                    loo_r2_pl: p.loo.as_ref().map(|l| l.stats.point_load.r2),
+                .map(|p| {
+                    let [budget_ucs, budget_pl] = p.budgets();
+                    SummaryProtocol {
+                        key: p.key.clone(),
+                        kind: p.kind,
+                        r2_ucs: p.stats.ucs.r2,
+                        r2_pl: p.stats.point_load.r2,
+                        loo_r2_ucs: p.loo.as_ref().map(|l| l.stats.ucs.r2),
+                        loo_r2_pl: p.loo.as_ref().map(|l| l.stats.point_load.r2),
+                        budget_ucs,
+                        budget_pl,
+                    }
                 })
                 .collect(),
         }

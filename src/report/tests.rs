@@ -914,7 +914,16 @@ fn protocol_summary_shows_the_right_r2() {
         names.sort();
         assert_eq!(
             names,
-            ["key", "kind", "loo_r2_pl", "loo_r2_ucs", "r2_pl", "r2_ucs"]
+            [
+                "budget_pl",
+                "budget_ucs",
+                "key",
+                "kind",
+                "loo_r2_pl",
+                "loo_r2_ucs",
+                "r2_pl",
+                "r2_ucs"
+            ]
         );
         assert_eq!(j["key"], *key);
         assert_eq!(j["kind"], kind.as_str());
@@ -1072,4 +1081,70 @@ fn inconsistent_protocols_are_rejected() {
     p.stats = StudyStats::compute(&p.ucs, &p.point_load).expect("stats");
     p.loo = None;
     assert!(err(&input).contains("protocol 'rock': ucs SH-4 has lab"));
+}
+
+/// The R2 budget shows for each prediction and for no fit, with the protocol's own R2, and
+/// summary.json holds the same budget at full precision, its shares adding up to 1 - R2.
+#[test]
+fn the_r2_budget_shows_for_predictions_only() {
+    let input = fixture_with_protocols();
+    let files = render_files(&input).expect("render");
+    let html = index_of(&files);
+    let section = |key: &str| {
+        let at = html
+            .find(&format!("id=\"protocol-{key}\""))
+            .unwrap_or_else(|| panic!("{key} section"));
+        let rest = &html[at..];
+        let end = rest[1..]
+            .find("class=\"protocol-detail\"")
+            .map_or(rest.len(), |e| e + 1);
+        rest[..end].to_string()
+    };
+    let heading = "Where the misfit comes from: the R² budget";
+    for p in &input.protocols {
+        let s = section(&p.key);
+        match p.kind {
+            ProtocolKind::Prediction => {
+                assert!(s.contains(heading), "{}", p.key);
+                let row = &s[s.find("data-test=\"UCS\"").expect("UCS budget row")..];
+                let cell = &row[row.find("class=\"num\">").expect("cell") + 12..];
+                let shown = number(&cell[..cell.find("</td>").expect("ends")]);
+                assert!((shown - p.stats.ucs.r2).abs() <= 5e-4 + 1e-12, "{}", p.key);
+            }
+            ProtocolKind::Fit => assert!(!s.contains(heading), "{}", p.key),
+        }
+    }
+    let summary = files
+        .iter()
+        .find(|f| f.path == Path::new("summary.json"))
+        .expect("summary.json");
+    let json: serde_json::Value = serde_json::from_slice(&summary.bytes).expect("json");
+    for (p, j) in input
+        .protocols
+        .iter()
+        .zip(json["protocols"].as_array().expect("protocols"))
+    {
+        for (field, stats) in [
+            ("budget_ucs", &p.stats.ucs),
+            ("budget_pl", &p.stats.point_load),
+        ] {
+            let b = &j[field];
+            if p.kind == ProtocolKind::Fit {
+                assert!(b.is_null(), "{} {field}", p.key);
+                continue;
+            }
+            let f = |k: &str| {
+                b[k].as_f64()
+                    .unwrap_or_else(|| panic!("{} {field}.{k}", p.key))
+            };
+            assert!((f("r2") - stats.r2).abs() < 1e-12);
+            let shares =
+                f("ss_lab_scatter") + f("ss_group_bias") + f("ss_sim_scatter") + f("ss_cross");
+            assert!(
+                (shares / f("ss_total") - (1.0 - stats.r2)).abs() < 1e-9,
+                "{} {field}",
+                p.key
+            );
+        }
+    }
 }
