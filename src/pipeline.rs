@@ -594,20 +594,45 @@ pub fn budget_statement(
             " Neither the bias nor any excess scatter of the twins over the lab's is large \
              (each at most 0.05 of the lab's sum of squares).",
         );
-    } else if excess > b.ss_group_bias {
-        text.push_str(&format!(
-            " The twins scatter more than the lab specimens ({:.3} against {:.3}), and that \
-             excess outweighs the bias: one packing is a noisier draw of the model than a lab \
-             specimen is of the rock, and that noise, more than the calibrated level, is what \
-             the model adds to the misfit.",
-            b.ss_sim_scatter / b.ss_total,
-            b.ss_lab_scatter / b.ss_total
-        ));
     } else {
-        text.push_str(
-            " The bias outweighs any excess scatter of the twins over the lab's: the calibrated \
-             level is the larger part of what the model adds to the misfit.",
-        );
+        let named = |differs: fn(&crate::analysis::GroupComparison) -> bool| {
+            let o: Vec<&str> = b
+                .groups
+                .iter()
+                .filter(|g| differs(g))
+                .map(|g| g.orientation.as_str())
+                .collect();
+            o.join(" and ")
+        };
+        let n: Vec<String> = b.groups.iter().map(|g| g.n.to_string()).collect();
+        let (larger, shown) = if excess > b.ss_group_bias {
+            (
+                format!(
+                    "the twins' scatter ({:.3} against the lab's {:.3}) adds more than the bias \
+                     does: one packing is a noisier draw of the model than a lab specimen is of \
+                     the rock",
+                    b.ss_sim_scatter / b.ss_total,
+                    b.ss_lab_scatter / b.ss_total
+                ),
+                named(|g| g.scatter_differs),
+            )
+        } else {
+            (
+                "the bias adds more than any excess scatter of the twins over the lab's: the \
+                 calibrated level is the larger part"
+                    .to_string(),
+                named(|g| g.mean_differs),
+            )
+        };
+        text.push_str(&format!(" Of what the model adds to the misfit, {larger}"));
+        if shown.is_empty() {
+            text.push_str(&format!(
+                "; in these numbers only, as the tests cannot tell it from chance with n = {}.",
+                n.join(" and ")
+            ));
+        } else {
+            text.push_str(&format!(", as the tests show for {shown} loading."));
+        }
     }
     text
 }
@@ -1519,7 +1544,18 @@ mod budget_statement_tests {
             "{text}"
         );
         assert!(text.contains("against the 0.0125"), "{text}");
-        assert!(text.contains("that excess outweighs the bias"), "{text}");
+        assert!(
+            text.contains(
+                "the twins' scatter (2.647 against the lab's 0.175) adds more than the bias"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.contains(
+                "in these numbers only, as the tests cannot tell it from chance with n = 5 and 5."
+            ),
+            "{text}"
+        );
         // The shipped run's figures (session 15 notes): R2 -1.669, ceiling 0.825, orientation
         // means 0.208.
         assert!((b.r2 - -1.6686).abs() < 1e-4 && (b.r2_group_means - 0.2078).abs() < 1e-4);
@@ -1539,6 +1575,14 @@ mod budget_statement_tests {
             "{text}"
         );
         assert!(!text.contains("Closest to a finding"), "{text}");
+        assert!(
+            text.contains("the bias adds more than any excess scatter"),
+            "{text}"
+        );
+        assert!(
+            text.contains("as the tests show for parallel loading."),
+            "{text}"
+        );
 
         // Twins that are the lab values themselves: nothing to find, and no bias.
         let same: Vec<_> = rows.iter().map(|r| (r.0, r.1, r.1)).collect();
@@ -1557,6 +1601,13 @@ mod budget_statement_tests {
         let high: Vec<_> = rows.iter().map(|r| (r.0, r.1, 1.5 * r.1)).collect();
         let b = R2Budget::compute(&high).unwrap();
         let text = budget_statement(&b, "Point-load force", "kN", 3);
-        assert!(text.contains("The bias outweighs"), "{text}");
+        assert!(
+            text.contains("the bias adds more than any excess scatter"),
+            "{text}"
+        );
+        assert!(
+            text.contains("as the tests show for parallel and perpendicular loading."),
+            "{text}"
+        );
     }
 }
