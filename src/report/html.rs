@@ -355,6 +355,10 @@ fn budget_view(budgets: &[Option<crate::analysis::R2Budget>; 2]) -> Option<Budge
 
 #[derive(Serialize)]
 struct ProtocolsView {
+    /// The R2 ceilings of UCS and point load (`analysis::budget`: the lab's scatter within
+    /// an orientation, the same for every prediction), when a prediction gives them.
+    ceiling_ucs: Option<String>,
+    ceiling_pl: Option<String>,
     r2_printed: String,
     r2_recomputed: String,
     recomputed_bias: String,
@@ -647,7 +651,15 @@ fn protocols_view(input: &ReportInput, figures: &[ProtocolFigure]) -> Option<Pro
             }
         })
         .collect();
+    let ceiling = |k: usize| {
+        input
+            .protocols
+            .iter()
+            .find_map(|p| p.budgets()[k].as_ref().map(|b| fixed(b.r2_ceiling, 4)))
+    };
     Some(ProtocolsView {
+        ceiling_ucs: ceiling(0),
+        ceiling_pl: ceiling(1),
         r2_printed: printed(input.paper.r2_printed),
         r2_recomputed: r2(input.paper.table8_recomputed.r2),
         recomputed_bias: signed(input.paper.table8_recomputed.bias, 2),

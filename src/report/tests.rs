@@ -1100,6 +1100,20 @@ fn the_r2_budget_shows_for_predictions_only() {
             .map_or(rest.len(), |e| e + 1);
         rest[..end].to_string()
     };
+    // The summary table's ceiling row: the lab's scatter within an orientation.
+    let ceiling = crate::analysis::R2Budget::compute(
+        &input
+            .ucs
+            .iter()
+            .map(|r| (r.orientation, r.lab_mpa, r.sim_mpa))
+            .collect::<Vec<_>>(),
+    )
+    .expect("budget")
+    .r2_ceiling;
+    assert_eq!(
+        summary_cell(&html, "ceiling", "ucs_r2"),
+        format!("{ceiling:.4}")
+    );
     let heading = "Where the misfit comes from: the R² budget";
     for p in &input.protocols {
         let s = section(&p.key);
