@@ -125,14 +125,7 @@ pub struct StudyStats {
 impl StudyStats {
     /// All statistics from the rows (UCS on strength, point load on failure force).
     pub fn compute(ucs: &[UcsRow], point_load: &[PlRow]) -> Result<StudyStats, StatsError> {
-        let ucs_pairs: Vec<(Orientation, f64, f64)> = ucs
-            .iter()
-            .map(|r| (r.orientation, r.lab_mpa, r.sim_mpa))
-            .collect();
-        let pl_pairs: Vec<(Orientation, f64, f64)> = point_load
-            .iter()
-            .map(|r| (r.orientation, r.lab_force_kn, r.sim_force_kn))
-            .collect();
+        let [ucs_pairs, pl_pairs] = triples(ucs, point_load);
         let all = |pairs: &[(Orientation, f64, f64)]| {
             let lab: Vec<f64> = pairs.iter().map(|p| p.1).collect();
             let sim: Vec<f64> = pairs.iter().map(|p| p.2).collect();
@@ -456,15 +449,22 @@ pub struct Protocol {
 /// The R2 budgets (`analysis::budget`) of UCS strength and point-load failure force of a
 /// prediction's rows; `None` for a test whose rows give none (too few, or no lab spread).
 pub fn budgets(ucs: &[UcsRow], point_load: &[PlRow]) -> [Option<R2Budget>; 2] {
-    let u: Vec<(Orientation, f64, f64)> = ucs
-        .iter()
-        .map(|r| (r.orientation, r.lab_mpa, r.sim_mpa))
-        .collect();
-    let p: Vec<(Orientation, f64, f64)> = point_load
-        .iter()
-        .map(|r| (r.orientation, r.lab_force_kn, r.sim_force_kn))
-        .collect();
+    let [u, p] = triples(ucs, point_load);
     [R2Budget::compute(&u).ok(), R2Budget::compute(&p).ok()]
+}
+
+/// (orientation, lab, simulated) of every UCS row (strength, MPa) and point-load row
+/// (failure force, kN).
+fn triples(ucs: &[UcsRow], point_load: &[PlRow]) -> [Vec<(Orientation, f64, f64)>; 2] {
+    [
+        ucs.iter()
+            .map(|r| (r.orientation, r.lab_mpa, r.sim_mpa))
+            .collect(),
+        point_load
+            .iter()
+            .map(|r| (r.orientation, r.lab_force_kn, r.sim_force_kn))
+            .collect(),
+    ]
 }
 
 impl Protocol {
