@@ -1168,6 +1168,58 @@ fn calibration_limits(
     out
 }
 
+/// How well the calibration's strength targets can be measured at all: the standard errors
+/// of the lab's group means and of a calibration evaluation's means of `counts` (UCS
+/// specimens, point-load blocks) twins per orientation, at the rock-level twins' scatter
+/// (`budgets`, from the rock-level rows), against the tolerance; and how many twins a mean
+/// to the tolerance (1 SE) takes. `None` without both budgets.
+fn measurement_statement(
+    tolerance: f64,
+    counts: [usize; 2],
+    budgets: &[Option<crate::analysis::R2Budget>; 2],
+) -> Option<String> {
+    let [Some(u), Some(p)] = budgets else {
+        return None;
+    };
+    let pct = |x: f64| format!("{:.0}%", 100.0 * x);
+    let pair = |b: &crate::analysis::R2Budget,
+                f: &dyn Fn(&crate::analysis::GroupComparison) -> String| {
+        let v: Vec<String> = b.groups.iter().map(f).collect();
+        v.join(" / ")
+    };
+    let lab_se =
+        |g: &crate::analysis::GroupComparison| pct(g.lab_sd / g.lab_mean / (g.n as f64).sqrt());
+    let cv = |g: &crate::analysis::GroupComparison| g.sim_sd / g.sim_mean;
+    let twins =
+        |n: usize| move |g: &crate::analysis::GroupComparison| pct(cv(g) / (n as f64).sqrt());
+    let needed =
+        |g: &crate::analysis::GroupComparison| format!("{:.0}", (cv(g) / tolerance).powi(2).ceil());
+    Some(format!(
+        "What a target within {} means: each target is a mean, and a mean has a standard \
+         error. The lab's own means carry {} (UCS) and {} (point load), parallel / \
+         perpendicular. An evaluation of the calibration averages {} UCS specimens and {} \
+         blocks per orientation (this configuration's `calibration.seeds` and \
+         `point_load_seeds`); at the scatter of the rock-level twins here (CV UCS {}, point \
+         load {}) its means carry {} (UCS) and {} (point load). A hit or a miss by {} on the \
+         calibration specimens is therefore mostly the luck of their packings, and a parameter \
+         set that fits them more closely need not predict the rock better. A mean to {} (1 SE) \
+         takes about {} UCS specimens and {} blocks per orientation.",
+        pct(tolerance),
+        pair(u, &lab_se),
+        pair(p, &lab_se),
+        counts[0],
+        counts[1],
+        pair(u, &|g| pct(cv(g))),
+        pair(p, &|g| pct(cv(g))),
+        pair(u, &twins(counts[0])),
+        pair(p, &twins(counts[1])),
+        pct(tolerance),
+        pct(tolerance),
+        pair(u, &needed),
+        pair(p, &needed),
+    ))
+}
+
 /// What the twins' mean secant moduli (Pa; parallel, perpendicular) at 10% and at 50% of the
 /// peak say of the order of the moduli, from `n` UCS twins; empty unless all four are finite.
 fn secant_statement(s10: [f64; 2], s50: [f64; 2], n: usize) -> String {
@@ -1329,6 +1381,15 @@ pub fn report_input(
         .as_ref()
         .map(|c| calibration_limits(&c.file.record, rock_secants(&c.rock)))
         .unwrap_or_default();
+    if run.calibrated.is_some() {
+        let settings = study.raw.calibration.clone().unwrap_or_default();
+        let counts = [
+            settings.seeds,
+            settings.point_load_seeds.unwrap_or(settings.seeds),
+        ];
+        let budgets = crate::report::model::budgets(&input.ucs, &input.point_load);
+        extra.extend(measurement_statement(settings.tolerance, counts, &budgets));
+    }
     extra.extend(lamina_resolution(study));
     let studies =
         crate::studies::statements(primary.study, &crate::studies::load(&study.studies_dir)?);
@@ -1609,5 +1670,38 @@ mod budget_statement_tests {
             text.contains("as the tests show for parallel and perpendicular loading."),
             "{text}"
         );
+    }
+
+    /// The shipped run's rock-level rows give the README's figures: lab SEs 14% / 10% (UCS)
+    /// and 8% / 8%; twins' CVs 28% / 26% and 39% / 62%; with 2 of each, SEs 20% / 18% and 28%
+    /// / 44%; a 5% mean takes 31 / 27 specimens and 63 / 155 blocks.
+    #[test]
+    fn the_measurement_statement_gives_the_standard_errors_of_the_targets() {
+        let pl: Vec<_> = SHIPPED_PL
+            .iter()
+            .map(|&(par, lab, sim)| (if par { Par } else { Perp }, lab, sim))
+            .collect();
+        let ucs = [
+            (Perp, 26.30, 28.229_473_016_476_327),
+            (Perp, 22.83, 17.155_940_847_357_77),
+            (Perp, 18.57, 27.603_034_900_327_41),
+            (Par, 15.41, 16.796_198_710_264_584),
+            (Par, 13.15, 13.045_621_233_981_876),
+            (Par, 10.84, 13.507_440_308_702_805),
+            (Par, 7.90, 8.131_454_031_495_895),
+        ];
+        let budgets = [R2Budget::compute(&ucs).ok(), R2Budget::compute(&pl).ok()];
+        let text = super::measurement_statement(0.05, [2, 2], &budgets).expect("both budgets");
+        for part in [
+            "What a target within 5% means",
+            "The lab's own means carry 14% / 10% (UCS) and 8% / 8% (point load)",
+            "averages 2 UCS specimens and 2 blocks",
+            "(CV UCS 28% / 26%, point load 39% / 62%)",
+            "its means carry 20% / 18% (UCS) and 28% / 44% (point load)",
+            "takes about 31 / 27 UCS specimens and 63 / 155 blocks",
+        ] {
+            assert!(text.contains(part), "{part}: {text}");
+        }
+        assert!(super::measurement_statement(0.05, [2, 2], &[budgets[0].clone(), None]).is_none());
     }
 }
