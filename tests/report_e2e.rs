@@ -573,11 +573,19 @@ fn report_from_shipped_lab_data_renders_in_a_browser() {
         "calibration stages"
     );
     // Two calibration tables more; the protocol summary and, per protocol, its Table 7,
-    // Table 8 and point-load table.
+    // Table 8 and point-load table; per prediction (rock, published: not the fit) the R2
+    // budget's two tables.
     assert_eq!(
         dom_cal.matches("<table").count(),
-        11 + 1 + 3 * 3,
+        11 + 1 + 3 * 3 + 2 * 2,
         "calibration and protocol tables"
+    );
+    assert_eq!(
+        dom_cal
+            .matches("Where the misfit comes from: the R² budget")
+            .count(),
+        2,
+        "one budget per prediction"
     );
     assert!(dom_cal.contains("Protocols: does R² = 0.99 reproduce?"));
     assert!(dom_cal.contains("fitted to these very values: not a prediction"));
