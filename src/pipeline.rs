@@ -1181,6 +1181,12 @@ fn measurement_statement(
     let [Some(u), Some(p)] = budgets else {
         return None;
     };
+    // An orientation with one specimen has no SD: nothing to say of its standard error.
+    if u.groups.iter().chain(&p.groups).any(|g| {
+        !(g.lab_sd.is_finite() && g.sim_sd.is_finite() && g.lab_mean > 0.0 && g.sim_mean > 0.0)
+    }) {
+        return None;
+    }
     let pct = |x: f64| format!("{:.0}%", 100.0 * x);
     let pair = |b: &crate::analysis::R2Budget,
                 f: &dyn Fn(&crate::analysis::GroupComparison) -> String| {
@@ -1703,5 +1709,9 @@ mod budget_statement_tests {
             assert!(text.contains(part), "{part}: {text}");
         }
         assert!(super::measurement_statement(0.05, [2, 2], &[budgets[0].clone(), None]).is_none());
+        // One parallel UCS specimen: no SD there, so no statement (rather than "NaN%").
+        let one = R2Budget::compute(&ucs[..4]).ok();
+        assert!(one.as_ref().is_some_and(|b| b.groups[0].lab_sd.is_nan()));
+        assert!(super::measurement_statement(0.05, [2, 2], &[one, budgets[1].clone()]).is_none());
     }
 }

@@ -37,6 +37,25 @@ use crate::analysis::dist::{f_two_sided_p, t_two_sided_p, welch_df};
 use crate::analysis::stats::StatsError;
 use crate::data::Orientation;
 
+/// A value that is NaN or infinite when it cannot be computed (an orientation with one
+/// specimen has no SD and no test) is written as JSON `null` and read back as NaN: JSON has no
+/// NaN, and `summary.json` must read back (`check` reads it).
+mod finite_or_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            s.serialize_f64(*x)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+}
+
 /// Family-wise significance level of the tests of one budget.
 pub const ALPHA: f64 = 0.05;
 
@@ -48,17 +67,22 @@ pub struct GroupComparison {
     pub n: usize,
     /// Arithmetic means and sample SDs in the unit of the values.
     pub lab_mean: f64,
+    #[serde(with = "finite_or_null")]
     pub lab_sd: f64,
     pub sim_mean: f64,
+    #[serde(with = "finite_or_null")]
     pub sim_sd: f64,
     /// Ratio of the geometric means, sim / lab.
     pub mean_ratio: f64,
     /// Two-sided p of Welch's t test of the log means (NaN when untestable).
+    #[serde(with = "finite_or_null")]
     pub mean_p: f64,
     /// Ratio of the SDs of the logs, sim / lab (about the ratio of the coefficients of
     /// variation).
+    #[serde(with = "finite_or_null")]
     pub scatter_ratio: f64,
     /// Two-sided p of the F test of the log variances (NaN when untestable).
+    #[serde(with = "finite_or_null")]
     pub scatter_p: f64,
     /// The mean differs at the family-wise level (Holm).
     pub mean_differs: bool,
@@ -428,6 +452,24 @@ mod tests {
         let e = R2Budget::compute(&[(Par, 3.0, 2.0), (Perp, 3.0, 1.0)]).unwrap_err();
         assert_eq!(e, StatsError::ZeroVariance { what: "lab" });
         assert!(R2Budget::compute(&[(Par, 3.0, 2.0)]).is_err());
+    }
+
+    /// An orientation with one specimen has no SD and no test: the budget still adds up, its
+    /// untestable values are null in JSON and the budget reads back (as `check` reads
+    /// summary.json).
+    #[test]
+    fn a_single_specimen_orientation_is_untestable_and_round_trips_through_json() {
+        let rows = [(Par, 2.0, 3.0), (Perp, 10.0, 9.0), (Perp, 12.0, 13.5)];
+        let b = R2Budget::compute(&rows).unwrap();
+        assert!(b.groups[0].mean_p.is_nan() && b.groups[0].lab_sd.is_nan());
+        assert!(!b.groups[0].mean_differs && !b.groups[0].scatter_differs);
+        assert!(b.groups[1].mean_p.is_finite());
+        let json = serde_json::to_string(&b).unwrap();
+        assert!(json.contains("\"lab_sd\":null") && json.contains("\"scatter_p\":null"));
+        let back: R2Budget = serde_json::from_str(&json).unwrap();
+        assert!(back.groups[0].mean_p.is_nan());
+        assert_eq!(back.groups[1], b.groups[1]);
+        assert_eq!(back.ss_residual, b.ss_residual);
     }
 
     #[test]
