@@ -560,9 +560,9 @@ pub fn budget_statement(
         b.r2_unpaired,
         b.r2,
     );
+    let n: Vec<String> = b.groups.iter().map(|g| g.n.to_string()).collect();
     let found = b.findings(quantity, unit, digits);
     if found.is_empty() {
-        let n: Vec<String> = b.groups.iter().map(|g| g.n.to_string()).collect();
         text.push_str(&format!(
             " Within each orientation the tests find no difference between lab and simulation \
              in mean or scatter (5% family-wise; n = {}).",
@@ -604,7 +604,6 @@ pub fn budget_statement(
                 .collect();
             o.join(" and ")
         };
-        let n: Vec<String> = b.groups.iter().map(|g| g.n.to_string()).collect();
         let (larger, shown) = if excess > b.ss_group_bias {
             (
                 format!(
@@ -1563,29 +1562,26 @@ mod limits_tests {
 mod budget_statement_tests {
     use super::budget_statement;
     use crate::analysis::R2Budget;
-    use crate::data::Orientation::{Parallel as Par, Perpendicular as Perp};
+    use crate::data::Orientation::{self, Parallel as Par, Perpendicular as Perp};
 
     /// The shipped run's point-load rows (reports/summary.json at 50d1576): lab and twin
     /// forces in kN. Checked by hand from them: SS_tot 0.6000625, lab scatter 0.105.
-    const SHIPPED_PL: [(bool, f64, f64); 10] = [
-        (true, 0.40, 0.094_522_423_069_765_01),
-        (true, 0.35, 0.215_345_114_214_698_18),
-        (true, 0.30, 0.115_172_573_621_459_16),
-        (true, 0.45, 0.259_192_166_598_050_9),
-        (true, 0.30, 0.206_607_083_958_745_83),
-        (false, 0.80, 0.417_349_651_090_788_5),
-        (false, 0.75, 0.409_150_873_136_684_3),
-        (false, 0.875, 1.302_283_553_989_421_3),
-        (false, 1.00, 1.887_836_420_138_006_5),
-        (false, 0.60, 1.020_905_268_171_373_3),
+    const SHIPPED_PL: [(Orientation, f64, f64); 10] = [
+        (Par, 0.40, 0.094_522_423_069_765_01),
+        (Par, 0.35, 0.215_345_114_214_698_18),
+        (Par, 0.30, 0.115_172_573_621_459_16),
+        (Par, 0.45, 0.259_192_166_598_050_9),
+        (Par, 0.30, 0.206_607_083_958_745_83),
+        (Perp, 0.80, 0.417_349_651_090_788_5),
+        (Perp, 0.75, 0.409_150_873_136_684_3),
+        (Perp, 0.875, 1.302_283_553_989_421_3),
+        (Perp, 1.00, 1.887_836_420_138_006_5),
+        (Perp, 0.60, 1.020_905_268_171_373_3),
     ];
 
     #[test]
     fn the_statement_gives_the_shares_the_bounds_and_the_findings() {
-        let rows: Vec<_> = SHIPPED_PL
-            .iter()
-            .map(|&(par, lab, sim)| (if par { Par } else { Perp }, lab, sim))
-            .collect();
+        let rows = SHIPPED_PL;
         let b = R2Budget::compute(&rows).unwrap();
         assert!((b.ss_total - 0.600_062_5).abs() < 1e-9);
         assert!((b.ss_lab_scatter - 0.105).abs() < 1e-9);
@@ -1683,10 +1679,7 @@ mod budget_statement_tests {
     /// / 44%; a 5% mean takes 31 / 27 specimens and 63 / 155 blocks.
     #[test]
     fn the_measurement_statement_gives_the_standard_errors_of_the_targets() {
-        let pl: Vec<_> = SHIPPED_PL
-            .iter()
-            .map(|&(par, lab, sim)| (if par { Par } else { Perp }, lab, sim))
-            .collect();
+        let pl = SHIPPED_PL;
         let ucs = [
             (Perp, 26.30, 28.229_473_016_476_327),
             (Perp, 22.83, 17.155_940_847_357_77),

@@ -34,7 +34,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::dist::{f_two_sided_p, t_two_sided_p, welch_df};
-use crate::analysis::stats::StatsError;
+use crate::analysis::stats::{self, StatsError};
 use crate::data::Orientation;
 
 /// A value that is NaN or infinite when it cannot be computed (an orientation with one
@@ -130,17 +130,14 @@ pub struct R2Budget {
     pub groups: Vec<GroupComparison>,
 }
 
+/// Arithmetic mean (`stats::mean`); the values are checked finite before.
 fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
+    stats::mean(v).unwrap_or(f64::NAN)
 }
 
-/// Sample variance; NaN below two values.
+/// Sample variance (`stats::sample_sd` squared); NaN below two values.
 fn var(v: &[f64]) -> f64 {
-    if v.len() < 2 {
-        return f64::NAN;
-    }
-    let m = mean(v);
-    v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64
+    stats::sample_sd(v).map_or(f64::NAN, |s| s * s)
 }
 
 fn compare(orientation: Orientation, lab: &[f64], sim: &[f64]) -> GroupComparison {

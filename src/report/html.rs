@@ -597,12 +597,15 @@ fn protocols_view(input: &ReportInput, figures: &[ProtocolFigure]) -> Option<Pro
             }
         })
         .collect();
+    // Each protocol's budgets, computed once: its section and the ceiling row use them.
+    let budgets: Vec<_> = input.protocols.iter().map(|p| p.budgets()).collect();
     let list = input
         .protocols
         .iter()
+        .zip(&budgets)
         .zip(figures)
         .enumerate()
-        .map(|(i, (p, f))| {
+        .map(|(i, ((p, budgets), f))| {
             let loo = p.loo.as_ref();
             let mut by_orientation = group_rows(&p.stats, "simulated");
             if let Some(l) = loo {
@@ -647,15 +650,14 @@ fn protocols_view(input: &ReportInput, figures: &[ProtocolFigure]) -> Option<Pro
                     caption,
                 ),
                 fig17_file: f.file.clone(),
-                budget: budget_view(&p.budgets()),
+                budget: budget_view(budgets),
             }
         })
         .collect();
     let ceiling = |k: usize| {
-        input
-            .protocols
+        budgets
             .iter()
-            .find_map(|p| p.budgets()[k].as_ref().map(|b| fixed(b.r2_ceiling, 4)))
+            .find_map(|b: &[Option<_>; 2]| b[k].as_ref().map(|b| fixed(b.r2_ceiling, 4)))
     };
     Some(ProtocolsView {
         ceiling_ucs: ceiling(0),
