@@ -77,6 +77,11 @@ pub struct RawSpecimen {
     pub ucs_height_mm: f64,
     pub pl_width_mm: f64,
     pub pl_height_mm: f64,
+    /// Smallest disc radius of the point-load blocks (omit: `rmin_mm`, the UCS specimens'). The
+    /// block is loaded through two 5 mm tips, each seated on one or two discs at 0.7 mm; its
+    /// failure force converges at finer discs than the UCS does (README, resolution).
+    #[serde(default)]
+    pub pl_rmin_mm: Option<f64>,
     /// Folder for cached packings, relative to the config file.
     #[serde(default = "default_cache")]
     pub cache_dir: String,
@@ -253,6 +258,8 @@ pub struct Study {
     pub studies_dir: PathBuf,
     pub thickness: f64,
     pub rmin: f64,
+    /// Smallest disc radius of the point-load blocks (m): `specimen.pl_rmin_mm`, else `rmin`.
+    pub pl_rmin: f64,
     pub radius_ratio: f64,
     pub porosity: f64,
     pub isotropic_stress: f64,
@@ -303,6 +310,7 @@ impl Study {
         let s = &raw.specimen;
         positive("specimen.thickness_mm", s.thickness_mm)?;
         positive("specimen.rmin_mm", s.rmin_mm)?;
+        let pl_rmin_mm = positive("specimen.pl_rmin_mm", s.pl_rmin_mm.unwrap_or(s.rmin_mm))?;
         positive("specimen.isotropic_stress_mpa", s.isotropic_stress_mpa)?;
         positive("specimen.genesis_emod_gpa", s.genesis_emod_gpa)?;
         positive("specimen.density_kg_m3", s.density_kg_m3)?;
@@ -393,6 +401,7 @@ impl Study {
             studies_dir: base.join(&raw.report.studies_dir),
             thickness: s.thickness_mm * 1e-3,
             rmin: s.rmin_mm * 1e-3,
+            pl_rmin: pl_rmin_mm * 1e-3,
             radius_ratio: s.radius_ratio,
             porosity: s.porosity,
             isotropic_stress: s.isotropic_stress_mpa * 1e6,
@@ -439,6 +448,20 @@ impl Study {
             },
             raw,
         })
+    }
+
+    /// The study a test's specimens are built from: this one, with the point-load blocks'
+    /// own disc size (`pl_rmin`) for a point-load test.
+    pub fn for_test(&self, test: crate::simulate::TestKind) -> std::borrow::Cow<'_, Study> {
+        match test {
+            crate::simulate::TestKind::PointLoad if self.pl_rmin != self.rmin => {
+                std::borrow::Cow::Owned(Study {
+                    rmin: self.pl_rmin,
+                    ..self.clone()
+                })
+            }
+            _ => std::borrow::Cow::Borrowed(self),
+        }
     }
 
     /// Genesis parameters for a specimen of `size` (m) with its own `seed`.
@@ -527,5 +550,37 @@ fn matrix_model(
             &f("model"),
             &format!("unknown model '{other}' (flat_joint or parallel_bond)"),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::TestKind;
+
+    fn shipped() -> Study {
+        Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_point_load_disc_size_defaults_to_the_ucs_one_and_must_be_positive() {
+        let s = shipped();
+        let with = |v: Option<f64>| {
+            let mut raw = s.raw.clone();
+            raw.specimen.pl_rmin_mm = v;
+            Study::from_raw(raw, &s.config_path, String::new())
+        };
+        let same = with(None).unwrap();
+        assert_eq!(same.pl_rmin, same.rmin);
+        assert_eq!(same.for_test(TestKind::PointLoad).rmin, same.rmin);
+        let own = with(Some(0.5)).unwrap();
+        assert_eq!(own.pl_rmin, 0.5e-3);
+        assert_eq!(own.for_test(TestKind::Ucs).rmin, own.rmin);
+        for bad in [0.0, -0.5, f64::NAN] {
+            match with(Some(bad)) {
+                Err(ConfigError::Invalid { field, .. }) => assert_eq!(field, "specimen.pl_rmin_mm"),
+                other => panic!("pl_rmin_mm = {bad}: {other:?}"),
+            }
+        }
     }
 }

@@ -325,6 +325,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                         study.ucs.platen_speed = v;
                         study.point_load.speed = v;
                     }
+                    // The disc size of the test swept (the point-load blocks have their own).
+                    "rmin" if kind == TestKind::PointLoad => study.pl_rmin = v * 1e-3,
                     "rmin" => study.rmin = v * 1e-3,
                     other => anyhow::bail!("unknown sweep parameter '{other}': speed or rmin"),
                 }

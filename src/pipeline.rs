@@ -421,6 +421,15 @@ pub fn micro_parameters(study: &Study) -> Vec<crate::report::model::MicroParamet
     let pf = paper_flat_joint();
     add("disc", "density", study.density, "kg/m3", Some(2330.0));
     add("disc", "smallest radius", study.rmin * 1e3, "mm", None);
+    if study.pl_rmin != study.rmin {
+        add(
+            "disc",
+            "smallest radius, point-load blocks",
+            study.pl_rmin * 1e3,
+            "mm",
+            None,
+        );
+    }
     add("disc", "radius ratio", study.radius_ratio, "", None);
     add("disc", "porosity (2D)", study.porosity, "", None);
     let (group, emod, kratio, tensile, cohesion, phi, mu) = match study.matrix {
@@ -1314,6 +1323,17 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
              the convergence studies above."
         )
     }]
+    .into_iter()
+    .chain((study.pl_rmin != study.rmin).then(|| {
+        format!(
+            "The point-load blocks are built of finer discs (smallest radius {:.3} mm, against \
+             {rmin_mm:.2} mm in the UCS specimens): at {rmin_mm:.2} mm a 5 mm tip seats on one \
+             or two discs, and blocks crushed under a tip fail at several times the median \
+             force (README, resolution). The micro-parameters are the same in both tests.",
+            study.pl_rmin * 1e3
+        )
+    }))
+    .collect()
 }
 
 /// Assembles the report input from a finished run.

@@ -145,6 +145,7 @@ fn simulate_once(
     progress: impl FnMut(f64),
 ) -> anyhow::Result<(Outcome, World)> {
     let t0 = Instant::now();
+    let study = &*study.for_test(test);
     let size = match test {
         TestKind::Ucs => study.ucs_size,
         TestKind::PointLoad => study.pl_size,

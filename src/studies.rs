@@ -413,7 +413,11 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
             ("speed (m/s)", values.join(" / "), verdict)
         }
         "rmin" => {
-            let default = study.rmin * 1e3;
+            let default = if first.test == "ucs" {
+                study.rmin
+            } else {
+                study.pl_rmin
+            } * 1e3;
             let finer = s
                 .values
                 .iter()

@@ -14,6 +14,8 @@ fn small_truth() -> (RawConfig, PathBuf) {
     let raw = &mut s.raw;
     raw.specimen.ucs_width_mm = 20.0;
     raw.specimen.ucs_height_mm = 40.0;
+    // The blocks of the UCS specimens' discs, as when this truth was set.
+    raw.specimen.pl_rmin_mm = None;
     raw.specimen.pl_width_mm = 20.0;
     raw.specimen.pl_height_mm = 20.0;
     raw.specimen.cache_dir = std::env::temp_dir()

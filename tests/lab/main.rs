@@ -17,7 +17,10 @@ fn study(name: &str) -> Study {
     .expect("shipped pipeline.toml loads");
     s.cache_dir =
         std::env::temp_dir().join(format!("shale-dem-test-{name}-{}", std::process::id()));
-    s
+    // The point-load blocks of these tests are built of the UCS specimens' discs, the size
+    // each test's premise was measured at (a third of the 25 mm perpendicular blocks invalid,
+    // ...); `point_load_blocks_are_built_of_their_own_disc_size` tests the blocks' own size.
+    edited(&s, |raw| raw.specimen.pl_rmin_mm = None)
 }
 
 #[test]
@@ -545,6 +548,40 @@ fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_for
         saved > 0 && split > 0,
         "steps saved {saved}; {split} failed through, {whole} not"
     );
+}
+
+/// A point-load block is built of its own discs (`specimen.pl_rmin_mm`), a UCS specimen of
+/// the same study of `rmin_mm`'s. At a fixed porosity a block holds discs in proportion to the
+/// inverse square of their size: (0.7 / 0.495)^2 = 2.0 times as many, and a few per cent more
+/// in a 20 mm block, whose faces' layer of discs fills less of it than the interior and is
+/// thinner with finer discs (measured: 102 and 215 discs, 2.11).
+#[test]
+fn point_load_blocks_are_built_of_their_own_disc_size() {
+    use shale_dem::simulate::{simulate, TestKind};
+    let coarse = edited(&shipped_rock("pl-rmin"), |raw| {
+        raw.specimen.pl_width_mm = 20.0;
+        raw.specimen.pl_height_mm = 20.0;
+        raw.point_load_test.invalid_retests = 0;
+    });
+    let fine = edited(&coarse, |raw| raw.specimen.pl_rmin_mm = Some(0.495));
+    assert_eq!(fine.for_test(TestKind::Ucs).rmin, coarse.rmin);
+    assert_eq!(fine.for_test(TestKind::PointLoad).rmin, 0.495e-3);
+    assert_eq!(coarse.for_test(TestKind::PointLoad).rmin, coarse.rmin);
+    let run = |s: &Study| simulate(s, TestKind::PointLoad, 0.0, true, 3, |_| {}).unwrap();
+    let ((a, wa), (b, wb)) = (run(&coarse), run(&fine));
+    let ratio = b.specimen.particles as f64 / a.specimen.particles as f64;
+    assert!(
+        (1.9..=2.25).contains(&ratio),
+        "{} discs at 0.7 mm, {} at 0.495 mm: ratio {ratio}",
+        a.specimen.particles,
+        b.specimen.particles
+    );
+    let smallest = |w: &World| w.particles.radius.iter().copied().fold(f64::MAX, f64::min);
+    assert!(smallest(&wa) > 0.6e-3 && smallest(&wb) < 0.6e-3);
+    for o in [&a, &b] {
+        let f = o.point_load.as_ref().unwrap().peak_force;
+        assert!(f.is_finite() && f > 0.0, "{f}");
+    }
 }
 
 /// The UCS stop (past the peak, below `stop_drop` = 60% of it) ends no test before its peak,
