@@ -18,8 +18,9 @@ fn study(name: &str) -> Study {
     s.cache_dir =
         std::env::temp_dir().join(format!("shale-dem-test-{name}-{}", std::process::id()));
     // The point-load blocks of these tests are built of the UCS specimens' discs, the size
-    // each test's premise was measured at (a third of the 25 mm perpendicular blocks invalid,
-    // ...); `point_load_blocks_are_built_of_their_own_disc_size` tests the blocks' own size.
+    // each test's premise was measured at (for one, that about a third of the 25 mm
+    // perpendicular blocks end invalid); `point_load_blocks_are_built_of_their_own_disc_size`
+    // tests the blocks' own size.
     edited(&s, |raw| raw.specimen.pl_rmin_mm = None)
 }
 
