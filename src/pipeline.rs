@@ -1325,12 +1325,25 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
     }]
     .into_iter()
     .chain((study.pl_rmin != study.rmin).then(|| {
+        let pl_mm = study.pl_rmin * 1e3;
+        let tip_mm = study.point_load.tip_radius * 1e3;
+        // Why finer blocks (the shipped choice); coarser ones are stated, not argued for.
+        let (size, why) = if study.pl_rmin < study.rmin {
+            (
+                "finer",
+                format!(
+                    ": at {rmin_mm:.2} mm a {tip_mm:.0} mm tip seats on one or two discs, and \
+                     blocks crushed under a tip fail at several times the median force \
+                     (README, resolution)"
+                ),
+            )
+        } else {
+            ("coarser", String::new())
+        };
         format!(
-            "The point-load blocks are built of finer discs (smallest radius {:.3} mm, against \
-             {rmin_mm:.2} mm in the UCS specimens): at {rmin_mm:.2} mm a 5 mm tip seats on one \
-             or two discs, and blocks crushed under a tip fail at several times the median \
-             force (README, resolution). The micro-parameters are the same in both tests.",
-            study.pl_rmin * 1e3
+            "The point-load blocks are built of {size} discs (smallest radius {pl_mm:.3} mm, \
+             against {rmin_mm:.2} mm in the UCS specimens){why}. The micro-parameters are the \
+             same in both tests."
         )
     }))
     .collect()
@@ -1584,8 +1597,8 @@ mod budget_statement_tests {
     use crate::analysis::R2Budget;
     use crate::data::Orientation::{self, Parallel as Par, Perpendicular as Perp};
 
-    /// The shipped run's point-load rows (reports/summary.json at 50d1576): lab and twin
-    /// forces in kN. Checked by hand from them: SS_tot 0.6000625, lab scatter 0.105.
+    /// Session 15's shipped point-load rows (reports/summary.json at 50d1576, blocks of 0.7 mm
+    /// discs; the blocks are finer since): lab and twin forces in kN. Checked by hand from them: SS_tot 0.6000625, lab scatter 0.105.
     const SHIPPED_PL: [(Orientation, f64, f64); 10] = [
         (Par, 0.40, 0.094_522_423_069_765_01),
         (Par, 0.35, 0.215_345_114_214_698_18),
@@ -1639,7 +1652,7 @@ mod budget_statement_tests {
             ),
             "{text}"
         );
-        // The shipped run's figures (session 15 notes): R2 -1.669, ceiling 0.825, orientation
+        // Session 15's shipped figures (its notes): R2 -1.669, ceiling 0.825, orientation
         // means 0.208.
         assert!((b.r2 - -1.6686).abs() < 1e-4 && (b.r2_group_means - 0.2078).abs() < 1e-4);
 
@@ -1694,7 +1707,7 @@ mod budget_statement_tests {
         );
     }
 
-    /// The shipped run's rock-level rows give the README's figures: lab SEs 14% / 10% (UCS)
+    /// Session 15's shipped rock-level rows give the figures its README stated: lab SEs 14% / 10% (UCS)
     /// and 8% / 8%; twins' CVs 28% / 26% and 39% / 62%; with 2 of each, SEs 20% / 18% and 28%
     /// / 44%; a 5% mean takes 31 / 27 specimens and 63 / 155 blocks.
     #[test]
@@ -1726,5 +1739,35 @@ mod budget_statement_tests {
         let one = R2Budget::compute(&ucs[..4]).ok();
         assert!(one.as_ref().is_some_and(|b| b.groups[0].lab_sd.is_nan()));
         assert!(super::measurement_statement(0.05, [2, 2], &[one, budgets[1].clone()]).is_none());
+    }
+}
+
+#[cfg(test)]
+mod lamina_resolution_tests {
+    use crate::config::Study;
+    use std::path::Path;
+
+    /// The report says why the point-load blocks have finer discs than the UCS specimens (the
+    /// shipped choice), and only states coarser ones; with one disc size it says nothing.
+    #[test]
+    fn the_blocks_own_disc_size_is_stated_and_argued_for_only_when_finer() {
+        let s = Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).unwrap();
+        let text = |pl: f64| {
+            let study = Study {
+                pl_rmin: pl,
+                ..s.clone()
+            };
+            super::lamina_resolution(&study).join(" ")
+        };
+        let finer = text(0.5 * s.rmin);
+        assert!(finer.contains("built of finer discs"), "{finer}");
+        assert!(
+            finer.contains("a 5 mm tip seats on one or two discs"),
+            "{finer}"
+        );
+        let coarser = text(2.0 * s.rmin);
+        assert!(coarser.contains("built of coarser discs"), "{coarser}");
+        assert!(!coarser.contains("tip seats"), "{coarser}");
+        assert!(!text(s.rmin).contains("point-load blocks"));
     }
 }
