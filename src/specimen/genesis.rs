@@ -169,7 +169,8 @@ pub fn pack(g: &GenesisParams, sim: SimParams) -> Result<(World, GenesisReport),
     let gap = g.bond_gap_ratio * mean_radius(&w);
     steps += install_stress(&mut w, g, 40)?;
     let mut grown = std::collections::BTreeSet::new();
-    steps += grow_floaters(&mut w, rmax * scale * 1.25, gap, &mut grown)?;
+    let vessel = [wd, ht];
+    steps += grow_floaters(&mut w, rmax * scale * 1.25, gap, vessel, &mut grown)?;
     steps += install_stress(&mut w, g, 40)?;
     // Remove the floaters that growth could not fix (removing one can leave a neighbour with
     // fewer than 3, hence the loop), grow all discs back to the target porosity (nominal: sum
@@ -177,11 +178,12 @@ pub fn pack(g: &GenesisParams, sim: SimParams) -> Result<(World, GenesisReport),
     // discs again (rattlers), so the last step is geometric and moves nothing: each remaining
     // floater is grown until its third-nearest neighbour is within the bonding gap, or removed
     // if that needs more than 40% growth.
-    let mut removed = remove_floaters(&mut w, gap);
+    let mut removed = remove_floaters(&mut w, gap, vessel);
     let factor = (solid / solid_area(&w)).sqrt();
     steps += regrow(&mut w, factor)?;
     steps += settle(&mut w, 1e-3, 5000)?;
-    let (fixed, dropped) = fix_floaters_in_place(&mut w, gap, 0.4);
+    flush_with_vessel(&mut w, wd, ht, 0.25 * gap);
+    let (fixed, dropped) = fix_floaters_in_place(&mut w, gap, vessel, 0.4);
     removed += dropped;
     for q in fixed {
         grown.insert(q);
@@ -195,7 +197,7 @@ pub fn pack(g: &GenesisParams, sim: SimParams) -> Result<(World, GenesisReport),
     w.scale_radii((solid / solid_now).sqrt().clamp(1.0, 1.005));
     w.invalidate();
     w.compute_forces();
-    flush_with_vessel(&mut w, wd, ht);
+    flush_with_vessel(&mut w, wd, ht, 0.0);
     morton_sort(&mut w);
     w.rebuild();
     calm(&mut w);
@@ -277,18 +279,45 @@ fn mean_radius(w: &World) -> f64 {
     r.iter().sum::<f64>() / r.len().max(1) as f64
 }
 
-/// Grows discs with fewer than 3 neighbours within `gap` by 6% per round (at most 10 rounds,
+/// Supports of each disc within `gap` (surface to surface): its neighbours (as
+/// [`World::neighbour_counts`]) and the walls of the vessel `[0, w] x [0, h]` it bears on. A
+/// disc on a face, pressed onto the vessel by two neighbours, is held by three contacts and is
+/// no floater: PFC counts ball-wall contacts too. Counting only neighbours made the faces'
+/// discs floaters, and removing them (and the neighbours their removal left with fewer than
+/// 3) pitted the faces: in 49 point-load blocks of 0.495 mm discs, 1% to 46% of a face lay
+/// over a gap deeper than 1 mm, and a loader seated on the flank of a 3 mm pit pushed the
+/// block out sideways.
+pub fn support_counts(w: &World, gap: f64, vessel: [f64; 2]) -> Vec<u32> {
+    let mut n = w.neighbour_counts(gap);
+    let p = &w.particles;
+    for (q, c) in n.iter_mut().enumerate() {
+        for d in wall_gaps(p.x[q], p.y[q], p.radius[q], vessel) {
+            if d < gap {
+                *c += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Surface distances (m) from a disc at (x, y) of radius r to the four walls of the vessel.
+fn wall_gaps(x: f64, y: f64, r: f64, vessel: [f64; 2]) -> [f64; 4] {
+    [x - r, vessel[0] - x - r, y - r, vessel[1] - y - r]
+}
+
+/// Grows discs with fewer than 3 supports within `gap` by 6% per round (at most 10 rounds,
 /// to at most 1.6 times their size and `r_cap`).
 fn grow_floaters(
     w: &mut World,
     r_cap: f64,
     gap: f64,
+    vessel: [f64; 2],
     grown: &mut std::collections::BTreeSet<usize>,
 ) -> Result<u64, SimError> {
     let mut steps = 0;
     let original = w.particles.radius.clone();
     for _ in 0..10 {
-        let counts = w.neighbour_counts(gap);
+        let counts = support_counts(w, gap, vessel);
         let floaters: Vec<usize> = (0..counts.len()).filter(|&q| counts[q] < 3).collect();
         if floaters.is_empty() {
             break;
@@ -306,11 +335,11 @@ fn grow_floaters(
     Ok(steps)
 }
 
-/// Removes discs with fewer than 3 neighbours within `gap`, repeatedly. Returns the count.
-fn remove_floaters(w: &mut World, gap: f64) -> usize {
+/// Removes discs with fewer than 3 supports within `gap`, repeatedly. Returns the count.
+fn remove_floaters(w: &mut World, gap: f64, vessel: [f64; 2]) -> usize {
     let mut removed = 0;
     for _ in 0..20 {
-        let counts = w.neighbour_counts(gap);
+        let counts = support_counts(w, gap, vessel);
         let keep: Vec<bool> = counts.iter().map(|&c| c >= 3).collect();
         let k = keep.iter().filter(|k| !**k).count();
         if k == 0 {
@@ -326,15 +355,21 @@ fn remove_floaters(w: &mut World, gap: f64) -> usize {
     removed
 }
 
-/// Grows each floater (fewer than 3 neighbours within `gap`) just enough for its third-nearest
-/// neighbour to come within `gap / 2`, if that is at most `max_growth` of its radius; removes
-/// the others. Nothing moves. Returns (ids grown, number removed); ids are before removal.
-fn fix_floaters_in_place(w: &mut World, gap: f64, max_growth: f64) -> (Vec<usize>, usize) {
+/// Grows each floater (fewer than 3 supports within `gap`) just enough for its third-nearest
+/// support (neighbour or vessel wall) to come within `gap / 2`, if that is at most
+/// `max_growth` of its radius; removes the others. Nothing moves. Returns (ids grown, number
+/// removed); ids are before removal.
+fn fix_floaters_in_place(
+    w: &mut World,
+    gap: f64,
+    vessel: [f64; 2],
+    max_growth: f64,
+) -> (Vec<usize>, usize) {
     let mut grown = Vec::new();
     let mut removed = 0;
     for _ in 0..100 {
         w.rebuild();
-        let counts = w.neighbour_counts(gap);
+        let counts = support_counts(w, gap, vessel);
         let floaters: Vec<usize> = (0..counts.len()).filter(|&q| counts[q] < 3).collect();
         if floaters.is_empty() {
             break;
@@ -355,6 +390,7 @@ fn fix_floaters_in_place(w: &mut World, gap: f64, max_growth: f64) -> (Vec<usize
         let mut new_radius = Vec::new();
         for &q in &floaters {
             let mut s = near[q].clone();
+            s.extend(wall_gaps(p.x[q], p.y[q], p.radius[q], vessel));
             s.sort_by(|a, b| a.total_cmp(b));
             let need = s.get(2).map(|&s3| s3 - 0.5 * gap);
             match need {
@@ -390,24 +426,41 @@ fn solid_area(w: &World) -> f64 {
         .sum()
 }
 
-/// Sets every velocity to zero (the packing is a static state).
-/// Moves every disc that overlaps a vessel wall inward until it just touches it. The discs
-/// pressed into the walls would otherwise protrude from the specimen's faces by their wall
-/// overlaps (tens of micrometres after the stress installation), so that a platen placed on
-/// the outermost disc first loads a few protruding discs and crushes them: the specimen's
-/// ends would be rough at the scale of its elastic closure. Flush faces are the DEM
-/// counterpart of ground, parallel specimen ends. Geometric only: the bonds installed
-/// afterwards are stress free, so the larger neighbour overlaps this makes carry no force.
-pub fn flush_with_vessel(w: &mut World, width: f64, height: f64) {
+/// Moves every disc that overlaps a vessel wall, or whose surface lies within `snap` of it,
+/// onto the wall (just touching it). The discs pressed into the walls would otherwise protrude
+/// from the specimen's faces by their wall overlaps (tens of micrometres after the stress
+/// installation), so that a platen placed on the outermost disc first loads a few protruding
+/// discs and crushes them: the specimen's ends would be rough at the scale of its elastic
+/// closure. Flush faces are the DEM counterpart of ground, parallel specimen ends. Geometric
+/// only: the bonds installed afterwards are stress free, so the larger neighbour overlaps this
+/// makes carry no force. `snap`: a packing that ends without stress on the vessel (its faces'
+/// discs 1-5 micrometres off the walls in the 50 mm blocks) is flush only if the discs that
+/// nearly touch a wall are moved onto it; a move away from a disc's inner neighbours can
+/// leave it with fewer than 3 supports, so snapping comes before the last floater fix.
+pub fn flush_with_vessel(w: &mut World, width: f64, height: f64, snap: f64) {
     let p = &mut w.particles;
     for q in 0..p.len() {
         let r = p.radius[q];
-        p.x[q] = p.x[q].clamp(r, width - r);
-        p.y[q] = p.y[q].clamp(r, height - r);
+        let (x, y) = (p.x[q], p.y[q]);
+        p.x[q] = if x - r < snap {
+            r
+        } else if width - x - r < snap {
+            width - r
+        } else {
+            x
+        };
+        p.y[q] = if y - r < snap {
+            r
+        } else if height - y - r < snap {
+            height - r
+        } else {
+            y
+        };
     }
     w.invalidate();
 }
 
+/// Sets every velocity to zero (the packing is a static state).
 pub fn calm(w: &mut World) {
     let p = &mut w.particles;
     for q in 0..p.len() {
@@ -473,4 +526,66 @@ fn validate(g: &GenesisParams) -> Result<(), SimError> {
         return bad("density, emod, kratio and isotropic stress must be positive");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 5 x 5 square lattice of 1 mm discs, 2.2 mm apart, the first at (1 mm, 1 mm).
+    fn lattice() -> World {
+        let lin = LinearParams {
+            emod: 0.6e9,
+            kratio: 1.5,
+            friction: 0.0,
+        };
+        let mut w = World::new(
+            0.02,
+            SimParams::default(),
+            NewContactRule::linear_only(lin),
+        );
+        for i in 0..5 {
+            for j in 0..5 {
+                w.add_particle(
+                    1e-3 + 2.2e-3 * i as f64,
+                    1e-3 + 2.2e-3 * j as f64,
+                    1e-3,
+                    2330.0,
+                );
+            }
+        }
+        w
+    }
+
+    /// Up to 10% the radii grow at once, with no cycling; beyond, in equal increments of at
+    /// most 1% with 100 steps each (23%: ceil(ln 1.23 / ln 1.01) = 21 increments), which a
+    /// lattice whose discs end overlapping by a fifth of a radius survives. Either way every
+    /// radius ends at exactly `factor` times its start.
+    #[test]
+    fn regrowth_is_at_once_up_to_ten_percent_and_stepped_beyond() {
+        let mut w = lattice();
+        assert_eq!(regrow(&mut w, 1.05).unwrap(), 0);
+        assert!(w.particles.radius.iter().all(|r| (r / 1.05e-3 - 1.0).abs() < 1e-12));
+        let mut w = lattice();
+        assert_eq!(regrow(&mut w, 1.23).unwrap(), 2100);
+        assert!(w.particles.radius.iter().all(|r| (r / 1.23e-3 - 1.0).abs() < 1e-9));
+        assert!(w.particles.x.iter().chain(&w.particles.y).all(|v| v.is_finite()));
+    }
+
+    /// A disc's supports: its neighbours within the gap and every vessel wall within it.
+    #[test]
+    fn a_disc_on_a_face_counts_the_wall_as_a_support() {
+        let mut w = lattice();
+        w.rebuild();
+        let vessel = [8.8e-3 + 2e-3 + 5e-6, 8.8e-3 + 2e-3 + 5e-6];
+        // 0.3 mm gap: lattice neighbours (0.2 mm apart) count, diagonal ones do not; the
+        // walls are 0 (left, bottom) or 5 micrometres (right, top) from the outer discs.
+        let n = support_counts(&w, 0.3e-3, vessel);
+        let id = |i: usize, j: usize| i * 5 + j;
+        assert_eq!(n[id(2, 2)], 4, "interior");
+        assert_eq!(n[id(0, 2)], 3 + 1, "left face");
+        assert_eq!(n[id(4, 2)], 3 + 1, "right face");
+        assert_eq!(n[id(0, 0)], 2 + 2, "corner");
+        assert_eq!(w.neighbour_counts(0.3e-3)[id(0, 0)], 2);
+    }
 }

@@ -4,6 +4,7 @@ use shale_dem::config::{RawConfig, Study};
 use shale_dem::dem::{Law, SimParams, World};
 use shale_dem::lab::{run_point_load, run_ucs};
 use shale_dem::specimen::build::build;
+use shale_dem::specimen::genesis::support_counts;
 use shale_dem::specimen::{bond, pack, BondSpec, GenesisParams, GenesisReport};
 use std::path::Path;
 
@@ -66,25 +67,29 @@ fn genesis_reaches_target_porosity_and_leaves_no_floaters() {
 }
 
 /// A small vessel (16 x 16 mm, 76 discs of the shipped sizes, the coarse point-load block of
-/// the two-stage calibration test) whose floater cascade removes a third of the discs, so that
-/// the growth back to the target porosity is 23%: grown at once, the packing blew apart on
-/// the next step (a disc "would move 3.0e-4 m in one step") and failed a calibration. Grown
-/// in steps it packs, at the target porosity and without floaters.
+/// the two-stage calibration test), most of whose discs lie on or near a face. While the
+/// vessel's walls were not counted as supports, its floater cascade removed a third of the
+/// discs (the growth back to the target porosity was then 23%, which blew the packing apart
+/// when grown at once; `regrow` grows in steps since, tested in the genesis module). Counting
+/// the walls, the face discs are held and none is removed; it packs at the target porosity
+/// without floaters.
 #[test]
-fn a_small_vessel_that_loses_a_third_of_its_discs_to_floaters_still_packs() {
+fn a_small_vessel_keeps_its_face_discs_and_packs() {
     let s = study("small-genesis");
     let g = s.genesis([0.016, 0.016], 4_981_765_479_354_750_792);
-    let (w, rep) = pack(&g, s.sim).expect("packs without blowing up");
+    let (w, rep) = pack(&g, s.sim).expect("packs");
     assert!(
-        rep.floaters_removed >= 20,
-        "the cascade this test is about: {} removed",
-        rep.floaters_removed
+        rep.floaters_removed <= 2,
+        "{} of {} discs removed as floaters",
+        rep.floaters_removed,
+        rep.particles
     );
     assert_packed(&w, &rep, &g);
 }
 
 /// PFC's porosity (sum of disc areas) within 1% of the target, and no floaters (every disc
-/// has at least 3 neighbours within the bonding gap).
+/// has at least 3 supports within the bonding gap: neighbours, or the vessel's walls for a
+/// disc on a face).
 fn assert_packed(w: &World, rep: &GenesisReport, g: &GenesisParams) {
     assert!(
         (rep.porosity - g.porosity).abs() < 0.01,
@@ -93,8 +98,71 @@ fn assert_packed(w: &World, rep: &GenesisReport, g: &GenesisParams) {
         g.porosity
     );
     let gap = g.bond_gap_ratio * w.particles.radius.iter().sum::<f64>() / w.particles.len() as f64;
-    let floaters = w.neighbour_counts(gap).iter().filter(|&&c| c < 3).count();
-    assert_eq!(floaters, 0, "discs with fewer than 3 bonding neighbours");
+    let floaters = support_counts(w, gap, [g.width, g.height])
+        .iter()
+        .filter(|&&c| c < 3)
+        .count();
+    assert_eq!(floaters, 0, "discs with fewer than 3 supports");
+}
+
+/// Depth (m) of the face below the vessel's bottom (`bottom`) or top wall at abscissa `x`:
+/// the distance from the wall to the nearest disc surface over `x`.
+fn face_depth(w: &World, height: f64, x: f64, bottom: bool) -> f64 {
+    let p = &w.particles;
+    (0..p.len())
+        .filter(|&q| (p.x[q] - x).abs() < p.radius[q])
+        .map(|q| {
+            let h = (p.radius[q].powi(2) - (p.x[q] - x).powi(2)).sqrt();
+            if bottom {
+                p.y[q] - h
+            } else {
+                height - (p.y[q] + h)
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The faces a loader seats on are whole. A disc on a face pressed onto the vessel by two
+/// neighbours was counted a floater (the wall was not counted as a support) and removed, and
+/// the removal cascaded: the shipped 50 mm blocks of 0.495 mm discs lost 14-123 discs each
+/// (seeds 1-12), and on average 16% of a face (seeds 1-4, both faces; up to 50% on one) lay
+/// over a gap deeper than 1 mm, with pits up to 4.8 mm deep. A loader seated on the flank of
+/// such a pit pushed the block out sideways without breaking a bond (a lab SH-4 twin: 0.57 mm
+/// of closure at 19 N before it jammed). Counting the walls: 1-19 discs removed and 4.4% of
+/// the faces over such a gap (seeds 1-4; 0-11% per face). The bound, 10%, is between the two.
+#[test]
+fn point_load_blocks_have_whole_faces() {
+    let s = Study::load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("pipeline.toml")
+            .as_path(),
+    )
+    .unwrap()
+    .for_test(shale_dem::simulate::TestKind::PointLoad)
+    .into_owned();
+    let (mut over, mut samples) = (0usize, 0usize);
+    for seed in 1..=4 {
+        let g = s.genesis(s.pl_size, seed);
+        let (w, rep) = pack(&g, s.sim).unwrap();
+        assert_packed(&w, &rep, &g);
+        assert!(
+            (rep.floaters_removed as f64) < 0.02 * rep.particles as f64,
+            "seed {seed}: {} of {} discs removed as floaters",
+            rep.floaters_removed,
+            rep.particles
+        );
+        for k in 4..197 {
+            let x = k as f64 * 0.25e-3;
+            for bottom in [true, false] {
+                samples += 1;
+                if face_depth(&w, g.height, x, bottom) > 1e-3 {
+                    over += 1;
+                }
+            }
+        }
+    }
+    let fraction = over as f64 / samples as f64;
+    assert!(fraction < 0.10, "{fraction} of the faces over gaps deeper than 1 mm");
 }
 
 #[test]
