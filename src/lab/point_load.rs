@@ -76,6 +76,65 @@ pub struct PointLoadResult {
     /// failure force is the peak up to it. `None`: it never did (the peak of the whole test).
     #[serde(default)]
     pub failure_closure: Option<f64>,
+    /// The largest sideways displacement (m) of the block's material at a loading point, from
+    /// its rigid-body motion ([`BlockMotion`]), up to the failure (or the end of the test).
+    #[serde(default)]
+    pub slip: f64,
+}
+
+/// The rigid-body part of the block's motion since it was seated: the mass-weighted
+/// least-squares translation and (small) rotation of the discs' displacements. A block
+/// compressed symmetrically between the loaders has none; one squeezed out sideways, like a
+/// seed between two fingers, moves as a whole.
+pub struct BlockMotion {
+    x0: Vec<f64>,
+    y0: Vec<f64>,
+    centre: [f64; 2],
+}
+
+impl BlockMotion {
+    pub fn new(w: &World) -> Self {
+        let p = &w.particles;
+        let m: f64 = p.mass.iter().sum();
+        let cx = (0..p.len()).map(|q| p.mass[q] * p.x[q]).sum::<f64>() / m;
+        let cy = (0..p.len()).map(|q| p.mass[q] * p.y[q]).sum::<f64>() / m;
+        BlockMotion {
+            x0: p.x.clone(),
+            y0: p.y.clone(),
+            centre: [cx, cy],
+        }
+    }
+
+    /// (translation [m; 2], rotation rad) best fitting the displacements since `new`.
+    pub fn fit(&self, w: &World) -> ([f64; 2], f64) {
+        let p = &w.particles;
+        let n = p.len().min(self.x0.len());
+        let (mut m, mut tx, mut ty) = (0.0, 0.0, 0.0);
+        for q in 0..n {
+            m += p.mass[q];
+            tx += p.mass[q] * (p.x[q] - self.x0[q]);
+            ty += p.mass[q] * (p.y[q] - self.y0[q]);
+        }
+        let t = [tx / m, ty / m];
+        let (mut cross, mut moment) = (0.0, 0.0);
+        for q in 0..n {
+            let (dx, dy) = (self.x0[q] - self.centre[0], self.y0[q] - self.centre[1]);
+            let (ux, uy) = (p.x[q] - self.x0[q] - t[0], p.y[q] - self.y0[q] - t[1]);
+            cross += p.mass[q] * (dx * uy - dy * ux);
+            moment += p.mass[q] * (dx * dx + dy * dy);
+        }
+        (t, cross / moment)
+    }
+
+    /// The largest sideways (x) displacement of the block's rigid motion at these points
+    /// (positions at the start, m).
+    pub fn slip(&self, w: &World, points: &[[f64; 2]]) -> f64 {
+        let (t, theta) = self.fit(w);
+        points
+            .iter()
+            .map(|p| (t[0] - theta * (p[1] - self.centre[1])).abs())
+            .fold(0.0, f64::max)
+    }
 }
 
 /// ISRM size correction: `(De/50 mm)^0.45 * Is`. `de2` in m^2.
@@ -142,6 +201,7 @@ pub fn run_point_load(
         max_x: p.max_closure,
         max_reason: "max closure",
     };
+    let motion = BlockMotion::new(&w);
     let tip_radius = p.tip_radius;
     let through = |w: &World| fracture_through(w, [cap(w, bottom), cap(w, top)], tip_radius).1;
     let driven = super::drive(
@@ -151,7 +211,7 @@ pub fn run_point_load(
         &drive,
         |c| c,
         |f| f,
-        |_| 0.0,
+        |w| motion.slip(w, &[cap0, cap1]),
         through,
         progress,
     )?;
@@ -164,6 +224,14 @@ pub fn run_point_load(
     let is = peak / de2;
     let tips = [cap(&w, bottom), cap(&w, top)];
     let (large, valid) = fracture_through(&w, tips, p.tip_radius);
+    // The slip up to the failure: once split, the halves part sideways as they should.
+    let upto = match driven.split_x {
+        Some(xs) => curve.iter().take_while(|c| c[0] <= xs).count(),
+        None => curve.len(),
+    };
+    let slip = driven.gauge[..upto]
+        .iter()
+        .fold(0.0, |a: f64, g| a.max(g.abs()));
     let dir = principal_direction(&w.breaks[breaks0..]);
     let result = PointLoadResult {
         peak_force: peak,
@@ -182,6 +250,7 @@ pub fn run_point_load(
         dt: w.dt(),
         stopped_by: stopped_by.to_string(),
         failure_closure: driven.split_x,
+        slip,
     };
     Ok((result, w))
 }
@@ -258,4 +327,78 @@ pub fn fracture_through(w: &World, tips: [[f64; 2]; 2], tip_radius: f64) -> (usi
             seen.len() >= 2
         });
     (large, valid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::models::LinearParams;
+    use crate::dem::{NewContactRule, SimParams};
+
+    /// Discs on a 6 x 6 grid 10 mm wide, of unequal sizes (the mass weights matter) or equal.
+    fn block(equal: bool) -> World {
+        let lin = LinearParams {
+            emod: 1e9,
+            kratio: 1.5,
+            friction: 0.0,
+        };
+        let mut w = World::new(0.02, SimParams::default(), NewContactRule::linear_only(lin));
+        for i in 0..6 {
+            for j in 0..6 {
+                let r = if equal {
+                    0.5e-3
+                } else {
+                    0.5e-3 + 0.1e-3 * ((i * 7 + j * 3) % 5) as f64
+                };
+                w.add_particle(2e-3 * i as f64, 2e-3 * j as f64, r, 2330.0);
+            }
+        }
+        w
+    }
+
+    /// A rigid motion (translation and a small rotation about any point) is recovered exactly
+    /// to first order in the angle, and its sideways displacement at a point on the axis is
+    /// t_x - theta (y - y_c). A block symmetric about both axes, compressed symmetrically
+    /// (squeezed between the loaders, bulging sideways), has none. (A strain of an asymmetric
+    /// block has a least-squares rotation (e_yy - e_xx) sum(m dx dy) / sum(m r^2).)
+    #[test]
+    fn the_block_motion_is_its_rigid_part() {
+        let mut w = block(false);
+        let m = BlockMotion::new(&w);
+        let (t, theta, pivot): ([f64; 2], f64, [f64; 2]) = ([3e-6, -2e-6], 1e-4, [1e-3, 7e-3]);
+        for q in 0..w.particles.len() {
+            let (dx, dy) = (w.particles.x[q] - pivot[0], w.particles.y[q] - pivot[1]);
+            let (c, s) = (theta.cos(), theta.sin());
+            w.particles.x[q] = pivot[0] + c * dx - s * dy + t[0];
+            w.particles.y[q] = pivot[1] + s * dx + c * dy + t[1];
+        }
+        let (ft, fth) = m.fit(&w);
+        assert!((fth - theta).abs() < 1e-4 * theta, "{fth}");
+        // The centroid moves by t plus the rotation of the centroid about the pivot.
+        let cx = m.centre;
+        let expect = [
+            t[0] - theta * (cx[1] - pivot[1]),
+            t[1] + theta * (cx[0] - pivot[0]),
+        ];
+        for k in 0..2 {
+            assert!((ft[k] - expect[k]).abs() < 1e-10, "{ft:?} {expect:?}");
+        }
+        let p = [[cx[0], cx[1] + 6e-3]];
+        let slip = m.slip(&w, &p);
+        assert!(
+            (slip - (expect[0] - theta * 6e-3).abs()).abs() < 1e-10,
+            "{slip}"
+        );
+
+        let mut w = block(true);
+        let m = BlockMotion::new(&w);
+        let c = m.centre;
+        for q in 0..w.particles.len() {
+            w.particles.x[q] += 2e-3 * (w.particles.x[q] - c[0]);
+            w.particles.y[q] -= 5e-3 * (w.particles.y[q] - c[1]);
+        }
+        let (ft, fth) = m.fit(&w);
+        assert!(ft[0].abs() < 1e-15 && ft[1].abs() < 1e-15 && fth.abs() < 1e-15);
+        assert!(m.slip(&w, &[[c[0], c[1] + 5e-3], [c[0], c[1] - 5e-3]]) < 1e-15);
+    }
 }

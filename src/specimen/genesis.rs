@@ -539,11 +539,7 @@ mod tests {
             kratio: 1.5,
             friction: 0.0,
         };
-        let mut w = World::new(
-            0.02,
-            SimParams::default(),
-            NewContactRule::linear_only(lin),
-        );
+        let mut w = World::new(0.02, SimParams::default(), NewContactRule::linear_only(lin));
         for i in 0..5 {
             for j in 0..5 {
                 w.add_particle(
@@ -565,11 +561,24 @@ mod tests {
     fn regrowth_is_at_once_up_to_ten_percent_and_stepped_beyond() {
         let mut w = lattice();
         assert_eq!(regrow(&mut w, 1.05).unwrap(), 0);
-        assert!(w.particles.radius.iter().all(|r| (r / 1.05e-3 - 1.0).abs() < 1e-12));
+        assert!(w
+            .particles
+            .radius
+            .iter()
+            .all(|r| (r / 1.05e-3 - 1.0).abs() < 1e-12));
         let mut w = lattice();
         assert_eq!(regrow(&mut w, 1.23).unwrap(), 2100);
-        assert!(w.particles.radius.iter().all(|r| (r / 1.23e-3 - 1.0).abs() < 1e-9));
-        assert!(w.particles.x.iter().chain(&w.particles.y).all(|v| v.is_finite()));
+        assert!(w
+            .particles
+            .radius
+            .iter()
+            .all(|r| (r / 1.23e-3 - 1.0).abs() < 1e-9));
+        assert!(w
+            .particles
+            .x
+            .iter()
+            .chain(&w.particles.y)
+            .all(|v| v.is_finite()));
     }
 
     /// A disc's supports: its neighbours within the gap and every vessel wall within it.

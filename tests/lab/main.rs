@@ -162,7 +162,10 @@ fn point_load_blocks_have_whole_faces() {
         }
     }
     let fraction = over as f64 / samples as f64;
-    assert!(fraction < 0.10, "{fraction} of the faces over gaps deeper than 1 mm");
+    assert!(
+        fraction < 0.10,
+        "{fraction} of the faces over gaps deeper than 1 mm"
+    );
 }
 
 #[test]

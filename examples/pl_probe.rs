@@ -1,0 +1,62 @@
+//! Probe of a point-load block's motion between the loaders: loads to a closure, then prints
+//! the force, the rigid-body fit of the block's motion, and the discs touching each loader.
+//!
+//! Usage: pl_probe CONFIG SEED CLOSURE_MM [parallel|perpendicular]
+use shale_dem::config::Study;
+use shale_dem::lab::point_load::BlockMotion;
+use shale_dem::lab::run_point_load;
+use shale_dem::simulate::TestKind;
+use shale_dem::specimen::build::build;
+use std::path::Path;
+
+fn main() -> anyhow::Result<()> {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let base = Study::load(Path::new(&a[0]))?;
+    let base = shale_dem::calibrate::CalibratedFile::applied(&base)?;
+    let seed: u64 = a[1].parse()?;
+    let closure: f64 = a[2].parse::<f64>()? * 1e-3;
+    let angle = if a.get(3).map(|s| s.as_str()) == Some("perpendicular") {
+        90.0
+    } else {
+        0.0
+    };
+    let study = base.for_test(TestKind::PointLoad).into_owned();
+    let (w, _) = build(&study, study.pl_size, angle, true, seed, true)?;
+    let m0 = BlockMotion::new(&w);
+    let mut p = study.point_load;
+    for k in 1..=10 {
+        p.max_closure = closure * k as f64 / 10.0;
+        let (r, w2) = run_point_load(w.clone(), &p, |_| {})?;
+        let (t, th) = m0.fit(&w2);
+        let f = r.curve.last().unwrap()[1];
+        print!(
+            "closure {:.1} um force {:.1} N breaks {} t=({:.2},{:.2}) um theta {:.2e} |",
+            p.max_closure * 1e6,
+            f,
+            w2.breaks.len(),
+            t[0] * 1e6,
+            t[1] * 1e6,
+            th
+        );
+        let xc = 0.5
+            * (w2.particles.x.iter().cloned().fold(f64::INFINITY, f64::min)
+                + w2.particles
+                    .x
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max));
+        for c in &w2.wall_contacts {
+            let q = c.particle as usize;
+            print!(
+                " w{} d{} dx {:.2} mm r {:.2} fs {:.1}",
+                c.wall,
+                q,
+                (w.particles.x[q] - xc) * 1e3,
+                w.particles.radius[q] * 1e3,
+                c.fs
+            );
+        }
+        println!();
+    }
+    Ok(())
+}
