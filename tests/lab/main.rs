@@ -214,7 +214,9 @@ fn ucs_and_point_load_give_finite_peaks_with_a_post_peak_drop() {
     assert!(u.modulus().is_finite() && u.modulus() > 0.0);
     assert!(u.cracks.total() > 0);
 
-    let (w, _) = build(&s, [0.025, 0.025], 90.0, true, 5, true).unwrap();
+    // Seed 6: a block that fails through both loading points (seed 5 did before the genesis
+    // counted the vessel's walls as supports; it now ends invalid, as 2 of seeds 5-13 do).
+    let (w, _) = build(&s, [0.025, 0.025], 90.0, true, 6, true).unwrap();
     let (p, _) = run_point_load(w, &s.point_load, |_| {}).unwrap();
     assert!(p.peak_force.is_finite() && p.peak_force > 0.0);
     assert!(
@@ -480,11 +482,11 @@ fn weak_joint_study(name: &str) -> Study {
 /// at peak, stops the platens and holds them for 20,000 steps. Returns, over the second half
 /// of the hold: the bond breaks, the specimen's widening (m), and the kinetic energy at its end
 /// as a fraction of the specimen's moving bodily at the platen speed.
-fn hold(platen_friction: f64) -> (usize, f64, f64) {
-    let s = weak_joint_study(&format!("hold-{platen_friction}"));
+fn hold(platen_friction: f64, seed: u64) -> (usize, f64, f64) {
+    let s = weak_joint_study(&format!("hold-{platen_friction}-{seed}"));
     let mut params = s.ucs;
     params.platen_friction = platen_friction;
-    let (w, _) = build(&s, [0.027, 0.0625], 0.0, true, 3, true).unwrap();
+    let (w, _) = build(&s, [0.027, 0.0625], 0.0, true, seed, true).unwrap();
     let (peak, _) = run_ucs(w.clone(), &params, |_| {}).unwrap();
     params.max_strain = 0.8 * peak.strain_at_peak;
     let (_, mut w) = run_ucs(w, &params, |_| {}).unwrap();
@@ -508,22 +510,33 @@ fn hold(platen_friction: f64) -> (usize, f64, f64) {
 /// laminae split (weak joints) comes to rest between steel platens (friction 0.3), but between
 /// frictionless ones its split laminae keep sliding apart, undamped (local damping acts on the
 /// net force, and a coasting lamina has none), so the strength depends on how long the loading
-/// took (the README's rate study). Measured at the shipped 0.0125 m/s: with friction no breaks,
-/// a widening of 4e-11 m and a kinetic energy 7e-5 of the bodily one; frictionless a widening
-/// of 0.13 mm and 0.13.
+/// took (the README's rate study). Measured at the shipped 0.0125 m/s on seeds 1-4: with
+/// friction no breaks, a widening below 1e-9 m and a kinetic energy at most 5e-6 of the bodily
+/// one; frictionless, seeds 1, 2 and 4 widen by 0.19-0.63 mm (kinetic energy 1.3-44 times the
+/// bodily one) and seed 3 by 13 micrometres (7e-4). (Before the genesis counted the vessel's
+/// walls as supports the test held seed 3 alone, which then widened by 0.13 mm.)
 #[test]
 fn held_below_its_peak_a_laminated_specimen_comes_to_rest_between_rough_platens_only() {
-    let (breaks, widening, ke) = hold(0.3);
-    assert_eq!(breaks, 0, "rough platens: bonds still breaking");
+    let mut sliding = 0;
+    for seed in 1..=4 {
+        let (breaks, widening, ke) = hold(0.3, seed);
+        assert_eq!(
+            breaks, 0,
+            "seed {seed}, rough platens: bonds still breaking"
+        );
+        assert!(
+            widening.abs() < 1e-6 && ke < 1e-3,
+            "seed {seed}, rough platens: widening {widening:.3e} m, kinetic energy {ke:.2e} of \
+             the bodily one"
+        );
+        let (_, widening, ke) = hold(0.0, seed);
+        if widening > 5e-5 && ke > 1e-2 {
+            sliding += 1;
+        }
+    }
     assert!(
-        widening.abs() < 1e-6 && ke < 1e-3,
-        "rough platens: widening {widening:.3e} m, kinetic energy {ke:.2e} of the bodily one"
-    );
-
-    let (_, widening, ke) = hold(0.0);
-    assert!(
-        widening > 5e-5 && ke > 1e-2,
-        "frictionless platens: widening {widening:.3e} m, kinetic energy {ke:.2e}: at rest?"
+        sliding >= 2,
+        "frictionless platens: {sliding} of 4 specimens still sliding apart"
     );
 }
 
@@ -657,10 +670,12 @@ fn point_load_blocks_are_built_of_their_own_disc_size() {
 }
 
 /// The UCS stop (past the peak, below `stop_drop` = 60% of it) ends no test before its peak,
-/// on a specimen that carries more after a dip: the perpendicular specimen of
-/// tests/calibration.rs (stiff rock, 20 x 40 mm, laminae 2.5 mm apart) falls below 80% of a
-/// first peak (23.2 MPa) and then rises to 25.2 MPa. Stopped at 60% it reads the same UCS as
-/// run on to 30%; stopped at 80% it reads the first peak.
+/// on a specimen that carries more after a dip: a perpendicular specimen of the kind of
+/// tests/calibration.rs (stiff rock, 20 x 40 mm, laminae 2.5 mm apart; the calibration's
+/// fourth seed) falls below 80% of a first peak (28.65 MPa) and then rises to 31.55 MPa.
+/// Stopped at 60% it reads the same UCS as run on to 30%; stopped at 80% it reads the first
+/// peak. (Of the first six seeds it is the one that dips; before the genesis counted the
+/// vessel's walls as supports it was the first.)
 #[test]
 fn the_ucs_stop_ends_no_test_before_its_peak() {
     let s = edited(
@@ -668,7 +683,7 @@ fn the_ucs_stop_ends_no_test_before_its_peak() {
         |raw| raw.lamination.spacing_mm = 2.5,
     );
     assert_eq!(s.ucs.stop_drop, 0.6, "the shipped stop");
-    let seed = shale_dem::calibrate::calibration_seeds(7, 1)[0];
+    let seed = shale_dem::calibrate::calibration_seeds(7, 4)[3];
     let (w, _) = build(&s, [0.020, 0.040], 90.0, true, seed, true).unwrap();
     let at = |stop_drop: f64| {
         let mut p = s.ucs;
