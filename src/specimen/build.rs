@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
-/// Bump when genesis changes what it produces, so that old cache entries are not reused.
-pub const GENESIS_VERSION: u32 = 4;
+/// Bump when genesis changes what it produces, so that old cache entries are not reused (5: the
+/// vessel walls count as supports and the faces are snapped flush, session 17).
+pub const GENESIS_VERSION: u32 = 5;
 
 /// What was built and how it came out.
 #[derive(Clone, Debug, Serialize, Deserialize)]
