@@ -125,7 +125,7 @@ fn face_depth(w: &World, height: f64, x: f64, bottom: bool) -> f64 {
 /// The faces a loader seats on are whole. A disc on a face pressed onto the vessel by two
 /// neighbours was counted a floater (the wall was not counted as a support) and removed, and
 /// the removal cascaded: the shipped 50 mm blocks of 0.495 mm discs lost 14-123 discs each
-/// (seeds 1-12), and on average 16% of a face (seeds 1-4, both faces; up to 50% on one) lay
+/// (seeds 1-12), and on average 16% of a face (seeds 1-4, both faces; up to 50% of one face in seeds 1-12) lay
 /// over a gap deeper than 1 mm, with pits up to 4.8 mm deep. A loader seated on the flank of
 /// such a pit pushed the block out sideways without breaking a bond (a lab SH-4 twin: 0.57 mm
 /// of closure at 19 N before it jammed). Counting the walls: 1-19 discs removed and 4.4% of
