@@ -4,7 +4,7 @@
 //! Usage: pl_probe CONFIG SEED CLOSURE_MM [parallel|perpendicular]
 use shale_dem::config::Study;
 use shale_dem::lab::point_load::BlockMotion;
-use shale_dem::lab::run_point_load;
+use shale_dem::lab::{horizontal_extent, run_point_load};
 use shale_dem::simulate::TestKind;
 use shale_dem::specimen::build::build;
 use std::path::Path;
@@ -38,13 +38,9 @@ fn main() -> anyhow::Result<()> {
             t[1] * 1e6,
             th
         );
-        let xc = 0.5
-            * (w2.particles.x.iter().cloned().fold(f64::INFINITY, f64::min)
-                + w2.particles
-                    .x
-                    .iter()
-                    .cloned()
-                    .fold(f64::NEG_INFINITY, f64::max));
+        // The loaders' axis, as run_point_load places it.
+        let (x0, x1) = horizontal_extent(&w);
+        let xc = 0.5 * (x0 + x1);
         for c in &w2.wall_contacts {
             let q = c.particle as usize;
             print!(
