@@ -1539,6 +1539,28 @@ pub struct FileProvenance {
     /// SHA-256 of the previous calibration the search started from (`calibrate --start`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_sha256: Option<String>,
+    /// [`crate::specimen::build::GENESIS_VERSION`] of the packings the search ran on; `None` in a
+    /// file written before it was recorded. Parameters fitted on other packings are stale
+    /// against the twins' (the pipeline's report says so: [`genesis_staleness`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub genesis_version: Option<u32>,
+}
+
+/// What the report says when a calibrated file was fitted on packings of another genesis
+/// than the twins' (`file_version`: the file's record; `None` when not recorded); `None` when
+/// they agree.
+pub fn genesis_staleness(file_version: Option<u32>, current: u32) -> Option<String> {
+    let was = match file_version {
+        Some(v) if v == current => return None,
+        Some(v) => format!("genesis version {v}"),
+        None => "an earlier genesis (the file does not record its version)".to_string(),
+    };
+    Some(format!(
+        "The calibrated parameters were fitted on packings of {was}; the twins run on \
+         packings of genesis version {current}. The calibration is stale against them: its \
+         targets were met (or missed) on other packings, and part of the rock-level bias is \
+         that change, which only a recalibration measures."
+    ))
 }
 
 /// The file `calibrate` writes and the pipeline reads: the calibrated `[matrix]` and
@@ -1564,6 +1586,7 @@ impl CalibratedFile {
                 simulations: out.simulations,
                 wall_s: out.wall_s,
                 start_sha256: problem.start.as_ref().map(|(_, sha)| sha.clone()),
+                genesis_version: Some(crate::specimen::build::GENESIS_VERSION),
             },
             matrix: raw.matrix,
             lamination: raw.lamination,
@@ -1680,6 +1703,41 @@ mod tests {
         let lab = LabData::load(&study.lab_dir).expect("shipped lab data loads");
         let problem = Problem::new(&study, &lab).expect("shipped calibration settings");
         (study, problem)
+    }
+
+    #[test]
+    fn a_calibration_of_other_packings_is_called_stale_and_one_of_these_is_not() {
+        assert_eq!(genesis_staleness(Some(5), 5), None);
+        let other = genesis_staleness(Some(4), 5).expect("another version is stale");
+        assert!(other.contains("genesis version 4") && other.contains("genesis version 5"));
+        let unknown = genesis_staleness(None, 5).expect("an unrecorded version is stale");
+        assert!(unknown.contains("does not record"));
+        // A file written now records the version it ran on, and reads back with it.
+        let (study, problem) = problem();
+        let (file, _) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
+        let out = Outcome {
+            knobs: problem.knobs.clone(),
+            initial: problem.score(problem.config_values.clone(), [1.0; 6], Vec::new()),
+            best: problem.score(problem.config_values.clone(), [1.0; 6], Vec::new()),
+            history: vec![1.0],
+            coarse_iterations: 0,
+            stiffness_iterations: 0,
+            trace: Vec::new(),
+            simulations: 0,
+            failed_simulations: 0,
+            wall_s: 0.0,
+            stop: String::new(),
+        };
+        let written = CalibratedFile::new(&study, &problem, &out, file.record.clone());
+        assert_eq!(
+            written.provenance.genesis_version,
+            Some(crate::specimen::build::GENESIS_VERSION)
+        );
+        let back: CalibratedFile = toml::from_str(&toml::to_string(&written).unwrap()).unwrap();
+        assert_eq!(
+            back.provenance.genesis_version,
+            written.provenance.genesis_version
+        );
     }
 
     #[test]

@@ -1417,7 +1417,14 @@ pub fn report_input(
     let mut extra = run
         .calibrated
         .as_ref()
-        .map(|c| calibration_limits(&c.file.record, rock_secants(&c.rock)))
+        .map(|c| {
+            let mut v = calibration_limits(&c.file.record, rock_secants(&c.rock));
+            v.extend(crate::calibrate::genesis_staleness(
+                c.file.provenance.genesis_version,
+                crate::specimen::build::GENESIS_VERSION,
+            ));
+            v
+        })
         .unwrap_or_default();
     if run.calibrated.is_some() {
         let settings = study.raw.calibration.clone().unwrap_or_default();

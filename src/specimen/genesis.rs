@@ -284,7 +284,7 @@ fn mean_radius(w: &World) -> f64 {
 /// disc on a face, pressed onto the vessel by two neighbours, is held by three contacts and is
 /// no floater: PFC counts ball-wall contacts too. Counting only neighbours made the faces'
 /// discs floaters, and removing them (and the neighbours their removal left with fewer than
-/// 3) pitted the faces: in 49 point-load blocks of 0.495 mm discs, 1% to 46% of a face lay
+/// 3) pitted the faces: in 49 point-load blocks of 0.495 mm discs, 1% to 50% of a face lay
 /// over a gap deeper than 1 mm, and a loader seated on the flank of a 3 mm pit pushed the
 /// block out sideways.
 pub fn support_counts(w: &World, gap: f64, vessel: [f64; 2]) -> Vec<u32> {
@@ -438,24 +438,21 @@ fn solid_area(w: &World) -> f64 {
 /// nearly touch a wall are moved onto it; a move away from a disc's inner neighbours can
 /// leave it with fewer than 3 supports, so snapping comes before the last floater fix.
 pub fn flush_with_vessel(w: &mut World, width: f64, height: f64, snap: f64) {
+    // A coordinate within `snap` of either wall (its disc's rim `r` from it) moves onto it.
+    let onto = |c: f64, r: f64, side: f64| {
+        if c - r < snap {
+            r
+        } else if side - c - r < snap {
+            side - r
+        } else {
+            c
+        }
+    };
     let p = &mut w.particles;
     for q in 0..p.len() {
         let r = p.radius[q];
-        let (x, y) = (p.x[q], p.y[q]);
-        p.x[q] = if x - r < snap {
-            r
-        } else if width - x - r < snap {
-            width - r
-        } else {
-            x
-        };
-        p.y[q] = if y - r < snap {
-            r
-        } else if height - y - r < snap {
-            height - r
-        } else {
-            y
-        };
+        p.x[q] = onto(p.x[q], r, width);
+        p.y[q] = onto(p.y[q], r, height);
     }
     w.invalidate();
 }
