@@ -634,6 +634,31 @@ impl Problem {
         p
     }
 
+    /// This problem's coarse stage with its targets mapped onto the coarse specimens by what
+    /// they were measured to give: each fitted target times `coarse / full`, the group means
+    /// of one point on the coarse specimens and on the full-size ones (output space mapping).
+    /// The point-load scaling of [`Problem::scaled`] assumes the forces go with the block's
+    /// size at equal stresses, and the UCS none; measured (session 18, two points far apart),
+    /// the half-size specimens were 1.48-1.54 times as strong in UCS and their blocks carried
+    /// 1.38-1.80 times the full-size force (not 0.5), so the coarse optimum scored 0.14 on the
+    /// coarse specimens and 2.62 at full size. The ratios moved by at most 13% between the two
+    /// points: a coarse optimum against mapped targets lies near the full-size one. `None`
+    /// when a ratio of a fitted target is not finite and positive (a failed simulation).
+    pub fn mapped(&self, s: f64, coarse: &[f64; 6], full: &[f64; 6]) -> Option<Problem> {
+        let mut p = self.scaled(s);
+        for k in 0..6 {
+            if !self.fitted[k] {
+                continue;
+            }
+            let q = coarse[k] / full[k];
+            if !(q.is_finite() && q > 0.0) {
+                return None;
+            }
+            p.targets.values[k] = self.targets.values[k] * q;
+        }
+        Some(p)
+    }
+
     fn raw_at(&self, values: &[f64]) -> RawConfig {
         let mut raw = self.base.clone();
         // Every calibration block is kept, valid or not: the ISRM retest replaces an invalid
@@ -949,6 +974,10 @@ pub struct Outcome {
     pub wall_s: f64,
     /// Why the iteration stopped (each stage's reason when there are two).
     pub stop: String,
+    /// The coarse stage's target ratios (coarse over full-size group mean at the start point,
+    /// [`Problem::mapped`]); `None`: one stage, or the coarse targets scaled by size alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coarse_map: Option<[f64; 6]>,
 }
 
 /// What one stage of the search ends with.
@@ -990,9 +1019,23 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
     };
     // The stiffness stage first, on the specimens of the first stage (the coarse ones when
     // there is a coarse stage).
-    let first = problem
-        .coarse_scale
-        .map_or_else(|| problem.clone(), |s| problem.scaled(s));
+    // A coarse stage aims at the lab targets mapped onto its specimens by the ratio of the
+    // start point's group means there and at full size.
+    let (first, coarse_map) = match problem.coarse_scale {
+        None => (problem.clone(), None),
+        Some(s) => {
+            let scaled = problem.scaled(s);
+            let f = eval(problem, std::slice::from_ref(&x0))?.remove(0);
+            let c = eval(&scaled, std::slice::from_ref(&x0))?.remove(0);
+            match problem.mapped(s, &c.sims, &f.sims) {
+                Some(m) => {
+                    let q: [f64; 6] = std::array::from_fn(|k| c.sims[k] / f.sims[k]);
+                    (m, Some(q))
+                }
+                None => (scaled, None),
+            }
+        }
+    };
     let (x0, stiffness) = match first.stiffness_stage() {
         Some(sp) => {
             // The start point scored on every target, the calibration's initial point: the
@@ -1080,6 +1123,7 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         simulations: counter.load(Ordering::Relaxed),
         wall_s: t0.elapsed().as_secs_f64(),
         stop,
+        coarse_map,
     })
 }
 
@@ -1477,11 +1521,24 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             },
             match problem.coarse_scale {
                 Some(s) => format!(
-                    "In two stages: first on specimens {:.0}% of the size (point-load force \
-                     targets scaled with them), then on from its end at full size with the \
-                     coarse Jacobian, refreshed on the coarse specimens when needed (at most \
-                     {} full-size iterations); the achieved values are the full-size ones. ",
+                    "In two stages: first on specimens {:.0}% of the size ({}), then on from \
+                     its end at full size with the coarse Jacobian, refreshed on the coarse \
+                     specimens when needed (at most {} full-size iterations); the achieved \
+                     values are the full-size ones. ",
                     100.0 * s,
+                    match &out.coarse_map {
+                        Some(q) => format!(
+                            "each target times the ratio of the start point's group means on \
+                             them and at full size: {}",
+                            TARGET_NAMES
+                                .iter()
+                                .zip(q)
+                                .map(|(n, q)| format!("{n} {q:.3}"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                        None => "point-load force targets scaled with them".to_string(),
+                    },
                     problem.fine_iterations
                 ),
                 None => String::new(),
@@ -1669,7 +1726,7 @@ pub fn run(
     if problem.coarse_scale.is_some() {
         // The full-size stage: its start, similarity steps and iterations (a coarse
         // simulation counts as one, as it does in the bar).
-        estimate += per_eval * (2 + problem.fine_iterations);
+        estimate += per_eval * (3 + problem.fine_iterations);
     }
     let bar = bars.add(ProgressBar::new(estimate as u64));
     bar.set_style(
@@ -1727,6 +1784,7 @@ mod tests {
             failed_simulations: 0,
             wall_s: 0.0,
             stop: String::new(),
+            coarse_map: None,
         };
         let written = CalibratedFile::new(&study, &problem, &out, file.record.clone());
         assert_eq!(
@@ -1792,6 +1850,37 @@ mod tests {
         assert_eq!(c.targets.values[4], 0.5 * problem.targets.values[4]);
         assert_eq!(c.targets.values[5], 0.5 * problem.targets.values[5]);
         assert!(c.coarse_scale.is_none(), "the coarse problem has one stage");
+    }
+
+    #[test]
+    fn mapped_coarse_targets_are_the_lab_times_the_measured_ratio() {
+        let (_, mut problem) = problem();
+        let full = [5e9, 7e9, 10e6, 20e6, 200.0, 400.0];
+        let coarse = [5.5e9, 7e9, 15e6, 30e6, 300.0, 800.0];
+        let m = problem
+            .mapped(0.5, &coarse, &full)
+            .expect("finite ratios map");
+        let want = [1.1, 1.0, 1.5, 1.5, 1.5, 2.0];
+        for k in 0..6 {
+            let got = m.targets.values[k] / problem.targets.values[k];
+            assert!((got - want[k]).abs() < 1e-12, "{}: {got}", TARGET_NAMES[k]);
+        }
+        // The specimens are the scaled ones, and the mapped problem has one stage.
+        assert_eq!(
+            m.base.specimen.pl_width_mm,
+            0.5 * problem.base.specimen.pl_width_mm
+        );
+        assert!(m.coarse_scale.is_none());
+        // A failed simulation of a fitted target leaves nothing to map; of a target the
+        // problem does not fit (the stiffness stage's peaks), it does not matter.
+        let mut failed = coarse;
+        failed[4] = f64::NAN;
+        assert!(problem.mapped(0.5, &failed, &full).is_none());
+        problem.fitted = [true, true, false, false, false, false];
+        let m = problem
+            .mapped(0.5, &failed, &full)
+            .expect("unfitted targets are not mapped");
+        assert_eq!(m.targets.values[4], 0.5 * problem.targets.values[4]);
     }
 
     #[test]
