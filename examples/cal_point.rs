@@ -53,10 +53,10 @@ fn main() -> anyhow::Result<()> {
         "{:<24} {:>10} {:>10} {:>10} {:>10} {:>8}",
         "target", "lab", "full", "coarse", "coarse lab", "c/f"
     );
-    for k in 0..6 {
+    for (k, name) in TARGET_NAMES.iter().enumerate() {
         println!(
             "{:<24} {:>10.4e} {:>10.4e} {:>10.4e} {:>10.4e} {:>8.3}",
-            TARGET_NAMES[k],
+            name,
             full.targets.values[k],
             f.sims[k],
             c.sims[k],
