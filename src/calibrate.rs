@@ -641,9 +641,11 @@ impl Problem {
     /// size at equal stresses, and the UCS none; measured (session 18, two points far apart),
     /// the half-size specimens were 1.48-1.54 times as strong in UCS and their blocks carried
     /// 1.38-1.80 times the full-size force (not 0.5), so the coarse optimum scored 0.14 on the
-    /// coarse specimens and 2.62 at full size. The ratios moved by at most 13% between the two
-    /// points: a coarse optimum against mapped targets lies near the full-size one. `None`
-    /// when a ratio of a fitted target is not finite and positive (a failed simulation).
+    /// coarse specimens and 2.62 at full size. The ratios are not constant, though: mapped at
+    /// the shipped point (UCS 1.36 / 1.26, point load 1.19 / 1.99), the next coarse optimum
+    /// had 1.40 / 1.68 and 1.93 / 3.52, and scored 0.62 coarse against 2.29 at full size
+    /// (README, session 18); the mapping is measured once, at the start. `None` when a ratio
+    /// of a fitted target is not finite and positive (a failed simulation).
     pub fn mapped(&self, s: f64, coarse: &[f64; 6], full: &[f64; 6]) -> Option<Problem> {
         let mut p = self.scaled(s);
         for k in 0..6 {
