@@ -41,6 +41,21 @@ fn main() -> anyhow::Result<()> {
         // The loaders' axis, as run_point_load places it.
         let (x0, x1) = horizontal_extent(&w);
         let xc = 0.5 * (x0 + x1);
+        // Breaks within a tip radius (5 mm) of either loading point, against the rest: a
+        // block crushed under a tip breaks there before it splits.
+        let ys = &w.particles.y;
+        let (ylo, yhi) = ys
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
+        let near = w2
+            .breaks
+            .iter()
+            .filter(|b| {
+                let d = |y: f64| ((b.x - xc).powi(2) + (b.y - y).powi(2)).sqrt();
+                d(ylo).min(d(yhi)) < 5e-3
+            })
+            .count();
+        print!(" near tips {near}");
         for c in &w2.wall_contacts {
             let q = c.particle as usize;
             print!(
