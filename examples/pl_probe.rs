@@ -55,7 +55,15 @@ fn main() -> anyhow::Result<()> {
                 d(ylo).min(d(yhi)) < 5e-3
             })
             .count();
-        print!(" near tips {near}");
+        // Smooth-joint breaks (the laminae) and breaks within 5 mm of the loaders' axis (the
+        // split's path).
+        let joint = w2
+            .breaks
+            .iter()
+            .filter(|b| b.model == shale_dem::dem::models::ModelKind::SmoothJoint)
+            .count();
+        let on_axis = w2.breaks.iter().filter(|b| (b.x - xc).abs() < 5e-3).count();
+        print!(" near tips {near} joint {joint} within 5 mm of the axis {on_axis}");
         for c in &w2.wall_contacts {
             let q = c.particle as usize;
             print!(
