@@ -1,5 +1,6 @@
 //! One calibration point, scored on the full-size specimens and on those of a coarse stage:
-//! each target's simulated group mean against the lab's, and the coarse-to-full ratio. The
+//! each target's simulated group mean against the lab's, the lab's scaled by size alone
+//! ([`Problem::scaled`]), and the coarse-to-full ratio that [`Problem::mapped`] maps by. The
 //! simulations are the calibration's own (its cache in `cache/calibration/`, keyed by the
 //! config and the code), so a point a calibration has evaluated is read back at once.
 //!
@@ -51,7 +52,7 @@ fn main() -> anyhow::Result<()> {
     println!("{n:?} simulations run (the others read from the cache)");
     println!(
         "{:<24} {:>10} {:>10} {:>10} {:>10} {:>8}",
-        "target", "lab", "full", "coarse", "coarse lab", "c/f"
+        "target", "lab", "full", "coarse", "scaled lab", "c/f"
     );
     for (k, name) in TARGET_NAMES.iter().enumerate() {
         println!(

@@ -23,6 +23,15 @@ fn main() -> anyhow::Result<()> {
     let study = base.for_test(TestKind::PointLoad).into_owned();
     let (w, _) = build(&study, study.pl_size, angle, true, seed, true)?;
     let m0 = BlockMotion::new(&w);
+    // The loaders' axis, as run_point_load places it, and the block's faces, all from the
+    // block at the start.
+    let (x0, x1) = horizontal_extent(&w);
+    let xc = 0.5 * (x0 + x1);
+    let (ylo, yhi) = w
+        .particles
+        .y
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
     let mut p = study.point_load;
     for k in 1..=10 {
         p.max_closure = closure * k as f64 / 10.0;
@@ -38,15 +47,8 @@ fn main() -> anyhow::Result<()> {
             t[1] * 1e6,
             th
         );
-        // The loaders' axis, as run_point_load places it.
-        let (x0, x1) = horizontal_extent(&w);
-        let xc = 0.5 * (x0 + x1);
         // Breaks within a tip radius (5 mm) of either loading point, against the rest: a
         // block crushed under a tip breaks there before it splits.
-        let ys = &w.particles.y;
-        let (ylo, yhi) = ys
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
         let near = w2
             .breaks
             .iter()
