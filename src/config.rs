@@ -160,6 +160,18 @@ pub struct RawUcs {
     pub equilibrium_ratio: Option<f64>,
     #[serde(default = "default_relax")]
     pub max_relax_steps: u64,
+    /// Crack-paced loading: after a bond breaks the platens stop until none has broken for
+    /// this long (microseconds); omit for continuous loading.
+    #[serde(default)]
+    pub pause_quiet_us: Option<f64>,
+}
+
+/// Crack-paced loading from its quiet time in microseconds.
+fn pause(quiet_us: Option<f64>) -> Option<crate::lab::Pause> {
+    quiet_us.map(|q| crate::lab::Pause {
+        quiet: q * 1e-6,
+        max_steps: crate::lab::MAX_PAUSED_STEPS,
+    })
 }
 
 fn default_post_peak_closure() -> f64 {
@@ -202,6 +214,10 @@ pub struct RawPointLoad {
     /// the rejected attempts are recorded with the result. 0: every test is kept as it ends.
     #[serde(default)]
     pub invalid_retests: u32,
+    /// Crack-paced loading: after a bond breaks the loaders stop until none has broken for
+    /// this long (microseconds); omit for continuous loading.
+    #[serde(default)]
+    pub pause_quiet_us: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -380,6 +396,14 @@ impl Study {
         if !(pl.stop_drop > 0.0 && pl.stop_drop < 1.0) {
             return Err(bad("point_load_test.stop_drop", "must be in (0, 1)"));
         }
+        for (f, v) in [
+            ("ucs_test.pause_quiet_us", u.pause_quiet_us),
+            ("point_load_test.pause_quiet_us", pl.pause_quiet_us),
+        ] {
+            if let Some(q) = v {
+                positive(f, q)?;
+            }
+        }
         if pl.record_every == 0 {
             return Err(bad("point_load_test.record_every", "must be at least 1"));
         }
@@ -424,6 +448,7 @@ impl Study {
                 platen_friction: u.platen_friction,
                 equilibrium_ratio: u.equilibrium_ratio,
                 max_relax_steps: u.max_relax_steps,
+                pause: pause(u.pause_quiet_us),
             },
             point_load: PointLoadParams {
                 tip_radius: pl.tip_radius_mm * 1e-3,
@@ -439,6 +464,7 @@ impl Study {
                 loader_friction: pl.loader_friction,
                 equilibrium_ratio: pl.equilibrium_ratio,
                 max_relax_steps: pl.max_relax_steps,
+                pause: pause(pl.pause_quiet_us),
             },
             sim: SimParams {
                 damping: e.damping,

@@ -332,16 +332,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
                 // One serial engine per seed, the seeds in parallel: the same numbers at any
                 // thread count.
-                let runs: Vec<(f64, usize, f64)> = seeds
+                let runs: Vec<(f64, usize, f64, u64)> = seeds
                     .par_iter()
                     .map(|&seed| {
                         let (o, _) = simulate(&study, kind, angle, !no_lamination, seed, |_| {})?;
-                        let peak = match (&o.ucs, &o.point_load) {
-                            (Some(u), _) => u.ucs / 1e6,
-                            (_, Some(p)) => p.peak_force / 1e3,
-                            _ => f64::NAN,
+                        let (peak, steps) = match (&o.ucs, &o.point_load) {
+                            (Some(u), _) => (u.ucs / 1e6, u.steps),
+                            (_, Some(p)) => (p.peak_force / 1e3, p.steps),
+                            _ => (f64::NAN, 0),
                         };
-                        Ok((peak, o.specimen.particles, o.wall_s))
+                        Ok((peak, o.specimen.particles, o.wall_s, steps))
                     })
                     .collect::<anyhow::Result<_>>()?;
                 let peaks: Vec<f64> = runs.iter().map(|r| r.0).collect();
@@ -359,6 +359,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     relative_change_from_previous: previous.map(|p| (mean - p) / p),
                     particles: runs.iter().map(|r| r.1).collect(),
                     wall_s: runs.iter().map(|r| r.2).sum(),
+                    steps: runs.iter().map(|r| r.3).collect(),
                     config_sha256: base.config_sha256.clone(),
                     git_commit: shale_dem::simulate::GIT_COMMIT.to_string(),
                 };

@@ -35,6 +35,11 @@ pub struct SweepLine {
     pub relative_change_from_previous: Option<f64>,
     pub particles: Vec<usize>,
     pub wall_s: f64,
+    /// Steps per seed (of the attempt kept, where an invalid point-load test was retested):
+    /// the cost of a test, independent of the machine and of what else ran
+    /// (absent from lines written before it was recorded).
+    #[serde(default)]
+    pub steps: Vec<u64>,
     pub config_sha256: String,
     pub git_commit: String,
 }
@@ -492,6 +497,7 @@ mod tests {
             relative_change_from_previous: None,
             particles: seeds.iter().map(|s| 1000 + *s as usize).collect(),
             wall_s: 1.0,
+            steps: Vec::new(),
             config_sha256: "abcdef0123456789".into(),
             git_commit: "c0ffee".into(),
         }

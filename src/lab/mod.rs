@@ -9,6 +9,9 @@ pub use cracks::CrackCounts;
 pub use point_load::{run_point_load, PointLoadParams, PointLoadResult};
 pub use ucs::{run_ucs, UcsParams, UcsResult};
 
+/// The default cap on a test's paused steps ([`Pause::max_steps`]).
+pub const MAX_PAUSED_STEPS: u64 = 2_000_000;
+
 /// How two opposed walls are driven together: after a linear ramp they close at `speed`
 /// (each moves at half of it); every `record_every` steps a point is recorded, after an
 /// optional relaxation to `equilibrium_ratio`.
@@ -28,6 +31,25 @@ pub(crate) struct Drive {
     pub max_x: f64,
     /// The names of the two ways to stop, for the result.
     pub max_reason: &'static str,
+    /// Crack-paced loading: after a bond breaks, the walls stop until none has broken for
+    /// this long (s), then close again (`None`: they never stop). See [`Pause`].
+    pub pause: Option<Pause>,
+}
+
+/// Crack-paced loading. Continuous loading is not quasi-static once bonds break: the walls
+/// keep closing while the load a broken bond shed finds its new path through the damped
+/// packing, so a crack runs at a higher load the faster the walls move (README, rate
+/// studies). A paused test lets every burst of breaks run to its end at a fixed closure, the
+/// limit of loading infinitely slowly through the cracking, while it loads at full speed
+/// where nothing breaks (the elastic response, which is rate-independent at the shipped
+/// speeds). Once the specimen has failed through, nothing pauses.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Pause {
+    /// The walls resume once no bond has broken for this long (s).
+    pub quiet: f64,
+    /// At most this many paused steps in one test; after them the test loads continuously
+    /// (a safeguard against a specimen that never stops breaking; recorded in the result).
+    pub max_steps: u64,
 }
 
 /// What driving recorded: (x, y) points starting at the origin, with x = `x_of(closure)` and
@@ -43,6 +65,8 @@ pub(crate) struct Driven {
     pub stopped_by: &'static str,
     /// The abscissa at which `split` first held (the specimen failed through), if it did.
     pub split_x: Option<f64>,
+    /// Steps (of `steps`) with the walls paused after breaks ([`Pause`]).
+    pub paused_steps: u64,
 }
 
 /// Drives wall `bottom` up and wall `top` down until the response has dropped past its peak
@@ -77,10 +101,28 @@ pub(crate) fn drive(
         steps: 0,
         stopped_by: "",
         split_x: None,
+        paused_steps: 0,
     };
     let mut moving = 0u64;
     let mut checked_breaks = breaks0;
+    // Crack pacing: the time of the last break seen (none yet).
+    let mut seen_breaks = breaks0;
+    let mut last_break: Option<f64> = None;
     loop {
+        if w.breaks.len() > seen_breaks {
+            seen_breaks = w.breaks.len();
+            last_break = Some(w.time);
+        }
+        if let (Some(p), Some(at), None) = (d.pause, last_break, out.split_x) {
+            if w.time - at < p.quiet && out.paused_steps < p.max_steps {
+                w.walls[bottom].velocity = [0.0; 2];
+                w.walls[top].velocity = [0.0; 2];
+                w.step()?;
+                out.steps += 1;
+                out.paused_steps += 1;
+                continue;
+            }
+        }
         let ramp = ((moving + 1) as f64 / d.ramp_steps.max(1) as f64).min(1.0);
         let v = 0.5 * d.speed * ramp;
         w.walls[bottom].velocity = [0.0, v];

@@ -17,7 +17,7 @@
 //! 8.1% lower per halving of the speed from 0.02 m/s, 12 seeds; unlaminated blocks +0.2%.)
 
 use super::cracks::{principal_direction, CrackCounts};
-use super::{horizontal_extent, vertical_extent, Drive};
+use super::{horizontal_extent, vertical_extent, Drive, Pause};
 use crate::dem::{SimError, Wall, WallShape, World};
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +45,9 @@ pub struct PointLoadParams {
     /// Stepped loading as in the UCS test (`None`: continuous).
     pub equilibrium_ratio: Option<f64>,
     pub max_relax_steps: u64,
+    /// Crack-paced loading (`None`: continuous).
+    #[serde(default)]
+    pub pause: Option<Pause>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -80,6 +83,9 @@ pub struct PointLoadResult {
     /// its rigid-body motion ([`BlockMotion`]), up to the failure (or the end of the test).
     #[serde(default)]
     pub slip: f64,
+    /// Steps (of `steps`) with the loaders paused while bonds broke (crack-paced loading).
+    #[serde(default)]
+    pub paused_steps: u64,
 }
 
 /// The rigid-body part of the block's motion since it was seated: the mass-weighted
@@ -200,6 +206,7 @@ pub fn run_point_load(
         post_peak_min: p.post_peak_closure,
         max_x: p.max_closure,
         max_reason: "max closure",
+        pause: p.pause,
     };
     let motion = BlockMotion::new(&w);
     let tip_radius = p.tip_radius;
@@ -251,6 +258,7 @@ pub fn run_point_load(
         stopped_by: stopped_by.to_string(),
         failure_closure: driven.split_x,
         slip,
+        paused_steps: driven.paused_steps,
     };
     Ok((result, w))
 }

@@ -21,7 +21,7 @@
 //! makes the peak depend on the platen speed; stepped loading removes that lag.
 
 use super::cracks::CrackCounts;
-use super::{horizontal_extent, vertical_extent, Drive};
+use super::{horizontal_extent, vertical_extent, Drive, Pause};
 use crate::dem::{SimError, Wall, WallShape, World};
 use serde::{Deserialize, Serialize};
 
@@ -48,6 +48,9 @@ pub struct UcsParams {
     /// (at most `max_relax_steps`), then the point is recorded. `None`: continuous loading.
     pub equilibrium_ratio: Option<f64>,
     pub max_relax_steps: u64,
+    /// Crack-paced loading (`None`: continuous).
+    #[serde(default)]
+    pub pause: Option<Pause>,
 }
 
 /// What a UCS test measured. Stresses in Pa, strains dimensionless.
@@ -79,6 +82,9 @@ pub struct UcsResult {
     pub stopped_by: String,
     /// Platen displacement per step over the specimen height (strain per step).
     pub strain_per_step: f64,
+    /// Steps (of `steps`) with the platens paused while bonds broke (crack-paced loading).
+    #[serde(default)]
+    pub paused_steps: u64,
 }
 
 impl UcsResult {
@@ -159,6 +165,7 @@ pub fn run_ucs(
         post_peak_min: 0.0,
         max_x: p.max_strain,
         max_reason: "max strain",
+        pause: p.pause,
     };
     let d = super::drive(
         &mut w,
@@ -201,6 +208,7 @@ pub fn run_ucs(
         height,
         stopped_by: d.stopped_by.to_string(),
         strain_per_step: p.platen_speed * dt / height,
+        paused_steps: d.paused_steps,
     };
     Ok((result, w))
 }

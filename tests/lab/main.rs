@@ -706,3 +706,51 @@ fn the_ucs_stop_ends_no_test_before_its_peak() {
         shipped.ucs / 1e6
     );
 }
+
+/// Crack-paced loading (`point_load_test.pause_quiet_us`): after a break the loaders stand
+/// still until no bond has broken for the quiet time, so a burst of breaks runs its course at
+/// a fixed closure. Before the first break the paced test is the continuous one, to the bit;
+/// after it, it pauses, and every step is either a moving step (one recorded point per
+/// `record_every` of them, the test ending at a recorded point) or a paused one. The shipped
+/// calibration's rock on a 25 mm parallel block (0.7 mm discs).
+#[test]
+fn a_crack_paced_test_is_the_continuous_one_until_the_first_break_and_then_pauses() {
+    let base = edited(&shipped_rock("paced"), |raw| {
+        raw.specimen.pl_width_mm = 25.0;
+        raw.specimen.pl_height_mm = 25.0;
+    });
+    let paced = edited(&base, |raw| {
+        raw.point_load_test.pause_quiet_us = Some(300.0)
+    });
+    let (w, _) = build(&base, [0.025, 0.025], 0.0, true, 1, true).unwrap();
+    let (step0, breaks0) = (w.step, w.breaks.len());
+    let (c, wc) = run_point_load(w.clone(), &base.point_load, |_| {}).unwrap();
+    let (p, _) = run_point_load(w, &paced.point_load, |_| {}).unwrap();
+    let every = base.point_load.record_every;
+    let first_break = wc.breaks[breaks0].step - step0;
+    let before = (first_break / every) as usize; // points recorded before any break
+    assert!(before >= 2, "first break at step {first_break}");
+    for k in 0..=before {
+        assert_eq!(
+            p.curve[k][0].to_bits(),
+            c.curve[k][0].to_bits(),
+            "point {k}"
+        );
+        assert_eq!(
+            p.curve[k][1].to_bits(),
+            c.curve[k][1].to_bits(),
+            "point {k}"
+        );
+    }
+    assert_eq!(c.paused_steps, 0);
+    let quiet_steps = (300e-6 / p.dt) as u64;
+    assert!(
+        p.paused_steps >= quiet_steps,
+        "{} paused steps, one quiet time is {quiet_steps}",
+        p.paused_steps
+    );
+    for r in [&c, &p] {
+        assert_eq!(r.steps - r.paused_steps, (r.curve.len() as u64 - 1) * every);
+    }
+    assert!(p.valid && c.valid);
+}
