@@ -161,7 +161,8 @@ pub fn scale_strengths(raw: &mut RawConfig, s: f64) {
 
 /// Scales every stress-dimensioned parameter by `s` (the specimen-level adjustment of a
 /// point-load twin): the strengths as [`scale_strengths`], the matrix and wall moduli and the
-/// joint stiffnesses, and both loading speeds by `sqrt(s)`. Dimensional analysis: with every
+/// joint stiffnesses, both loading speeds by `sqrt(s)` and crack pacing's quiet times by
+/// `1/sqrt(s)`. Dimensional analysis: with every
 /// stiffness times `s` the timestep and the time to any displacement shrink by `sqrt(s)`
 /// (density fixed), so the same number of steps reaches the same displacement, every force
 /// is `s` times the unscaled one and the damping (a fraction of the net force) is unchanged.
@@ -178,6 +179,16 @@ pub fn scale_stresses(raw: &mut RawConfig, s: f64) {
     }
     raw.ucs_test.platen_speed_m_s *= s.sqrt();
     raw.point_load_test.speed_m_s *= s.sqrt();
+    // Crack pacing's quiet time is a time: it shrinks by sqrt(s) with every other.
+    for q in [
+        &mut raw.ucs_test.pause_quiet_us,
+        &mut raw.point_load_test.pause_quiet_us,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        *q /= s.sqrt();
+    }
 }
 
 /// The `[calibration]` section of `pipeline.toml`.

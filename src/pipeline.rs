@@ -760,19 +760,28 @@ pub fn discrepancy(
         .filter(|t| t.outcome.ucs.is_some())
         .map(|t| t.outcome.specimen.particles)
         .collect();
+    let loading = |stepped: bool, pause: Option<crate::lab::Pause>| match (stepped, pause) {
+        (true, _) => "stepped (equilibrium)".to_string(),
+        (false, Some(p)) => format!(
+            "crack-paced (the walls stop after every break until none for {:.0} us)",
+            p.quiet * 1e6
+        ),
+        (false, None) => "continuous".to_string(),
+    };
     out.push(format!(
-        "Numerical convergence: these peaks come from {} loading at {} m/s platen and {} m/s \
-         loader closing speed with {}-{} discs per UCS specimen. The platens have friction \
+        "Numerical convergence: these peaks come from {} UCS loading at {} m/s platen and {} \
+         point-load loading at {} m/s loader closing speed, with {}-{} discs per UCS \
+         specimen. The platens have friction \
          (0.3): with frictionless platens split laminae slid apart undamped and the parallel \
          UCS fell 8.5% per halving of the speed (README). The convergence studies shipped in \
          {} follow; the simulated values carry their numerical uncertainty on top of the \
          seed scatter.",
-        if study.ucs.equilibrium_ratio.is_some() {
-            "stepped (equilibrium)"
-        } else {
-            "continuous"
-        },
+        loading(study.ucs.equilibrium_ratio.is_some(), study.ucs.pause),
         study.ucs.platen_speed,
+        loading(
+            study.point_load.equilibrium_ratio.is_some(),
+            study.point_load.pause
+        ),
         study.point_load.speed,
         ucs_discs.iter().min().copied().unwrap_or(0),
         ucs_discs.iter().max().copied().unwrap_or(0),

@@ -377,6 +377,7 @@ mod tests {
             height: 0.125,
             stopped_by: "post-peak drop".into(),
             strain_per_step: 0.0,
+            paused_steps: 0,
         };
         // At 10% (3 MPa) the first segment's modulus over the gauge's 0.8; at 50% the closed
         // form above over 0.8.
