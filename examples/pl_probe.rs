@@ -4,7 +4,7 @@
 //! Usage: pl_probe CONFIG SEED CLOSURE_MM [parallel|perpendicular]
 use shale_dem::config::Study;
 use shale_dem::lab::point_load::BlockMotion;
-use shale_dem::lab::{horizontal_extent, run_point_load};
+use shale_dem::lab::{horizontal_extent, run_point_load, vertical_extent};
 use shale_dem::simulate::TestKind;
 use shale_dem::specimen::build::build;
 use std::path::Path;
@@ -23,15 +23,11 @@ fn main() -> anyhow::Result<()> {
     let study = base.for_test(TestKind::PointLoad).into_owned();
     let (w, _) = build(&study, study.pl_size, angle, true, seed, true)?;
     let m0 = BlockMotion::new(&w);
-    // The loaders' axis, as run_point_load places it, and the block's faces, all from the
-    // block at the start.
+    // The loaders' axis and the block's faces (where the tips seat), as run_point_load
+    // places them, from the block at the start.
     let (x0, x1) = horizontal_extent(&w);
     let xc = 0.5 * (x0 + x1);
-    let (ylo, yhi) = w
-        .particles
-        .y
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
+    let (ylo, yhi) = vertical_extent(&w);
     let mut p = study.point_load;
     for k in 1..=10 {
         p.max_closure = closure * k as f64 / 10.0;
