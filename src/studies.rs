@@ -226,12 +226,14 @@ pub fn t975(df: usize) -> f64 {
 }
 
 /// The relative change of the mean peak between two values of a sweep, with its standard
-/// error.
+/// error; or, [`Scale::Log`], the change of a typical specimen (the geometric mean of the
+/// paired ratios).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Change {
-    /// mean(to) / mean(from) - 1.
+    /// mean(to) / mean(from) - 1 (linear); exp(mean(ln(to / from))) - 1 (log).
     pub relative: f64,
-    /// Standard error of `relative` (first-order, ratio of means); NaN below two specimens.
+    /// Standard error of `relative` (linear: first-order, ratio of means) or of the mean log
+    /// ratio (log); NaN below two specimens.
     pub se: f64,
     /// Specimens at each value (the common seeds, when paired).
     pub n: (usize, usize),
@@ -240,13 +242,39 @@ pub struct Change {
     pub paired: bool,
     /// Degrees of freedom of the interval.
     pub df: usize,
+    pub scale: Scale,
+}
+
+/// What a [`Change`] estimates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Scale {
+    /// The change of the group mean: what the pipeline compares with the lab.
+    Linear,
+    /// The geometric mean of the paired ratios: the change of a typical specimen, on the log
+    /// scale where a multiplicative effect is additive and a few specimens whose peak doubles
+    /// or halves (a failure path that switches) weigh as much as any other.
+    Log,
 }
 
 impl Change {
     /// The 95% interval of `relative`.
     pub fn interval(&self) -> (f64, f64) {
-        let h = t975(self.df) * self.se;
-        (self.relative - h, self.relative + h)
+        self.interval_at(self.n.0.min(self.n.1))
+    }
+
+    /// The 95% interval `relative` would have with `m` specimens per value, if the change and
+    /// the scatter stay as measured.
+    fn interval_at(&self, m: usize) -> (f64, f64) {
+        let n = self.n.0.min(self.n.1);
+        let df = if m == n { self.df } else { m.saturating_sub(1) };
+        let h = t975(df) * self.se * (n as f64 / m as f64).sqrt();
+        match self.scale {
+            Scale::Linear => (self.relative - h, self.relative + h),
+            Scale::Log => {
+                let l = self.relative.ln_1p();
+                ((l - h).exp_m1(), (l + h).exp_m1())
+            }
+        }
     }
 }
 
@@ -282,6 +310,7 @@ pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
             n: (n, n),
             paired,
             df: n.saturating_sub(1),
+            scale: Scale::Linear,
         })
     } else {
         let (na, nb) = (a.peaks.len(), b.peaks.len());
@@ -297,8 +326,41 @@ pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
             n: (na, nb),
             paired,
             df: na.min(nb).saturating_sub(1),
+            scale: Scale::Linear,
         })
     }
+}
+
+/// The change of a typical specimen from value `from` to value `to` of a speed sweep (paired
+/// by seed): the geometric mean of the ratios to / from, with the standard error of their mean
+/// log, sd(ln r) / sqrt(n). None for a disc-size sweep (no pairs), a value missing, or a peak
+/// that is not positive.
+pub fn typical_change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
+    if s.lines.first()?.param != "speed" {
+        return None;
+    }
+    let a = s.values.iter().find(|v| close(v.value, from))?;
+    let b = s.values.iter().find(|v| close(v.value, to))?;
+    let logs: Vec<f64> = a
+        .seeds
+        .iter()
+        .zip(&a.peaks)
+        .filter_map(|(seed, pa)| b.peak_of(*seed).map(|pb| pb / pa))
+        .map(|r| if r > 0.0 { r.ln() } else { f64::NAN })
+        .collect();
+    if logs.is_empty() || logs.iter().any(|l| !l.is_finite()) {
+        return None;
+    }
+    let n = logs.len();
+    let m = stats::mean(&logs).ok()?;
+    Some(Change {
+        relative: m.exp_m1(),
+        se: (sample_var(&logs) / n as f64).sqrt(),
+        n: (n, n),
+        paired: true,
+        df: n.saturating_sub(1),
+        scale: Scale::Log,
+    })
 }
 
 /// Whether a change meets a criterion |change| < tolerance, judged on its 95% interval.
@@ -325,11 +387,13 @@ pub fn verdict(c: &Change, tolerance: f64) -> Verdict {
     if lo > tolerance || hi < -tolerance {
         return Verdict::Outside;
     }
-    // The interval's half-width at N specimens per value: t(N - 1) se sqrt(n / N).
-    let gap = (tolerance - c.relative.abs()).abs();
+    // The interval at N specimens per value, its half-width shrunk by sqrt(n / N).
     let n = c.n.0.min(c.n.1);
-    let needed =
-        (n + 1..=100_000).find(|&m| t975(m - 1) * c.se * (n as f64 / m as f64).sqrt() < gap);
+    let decided = |m: usize| {
+        let (lo, hi) = c.interval_at(m);
+        (lo > -tolerance && hi < tolerance) || lo > tolerance || hi < -tolerance
+    };
+    let needed = (n + 1..=100_000).find(|&m| decided(m));
     Verdict::Unresolved { needed }
 }
 
@@ -357,10 +421,13 @@ fn judged(what: &str, c: &Change, tolerance: f64) -> String {
         ),
     };
     if c.se.is_finite() {
+        let se = match c.scale {
+            Scale::Linear => format!("standard error {:.1}%", 100.0 * c.se),
+            Scale::Log => format!("standard error of the mean log ratio {:.3}", c.se),
+        };
         format!(
-            " {what}: {} (standard error {:.1}%, {sample}; 95% interval {} to {}): {outcome}.",
+            " {what}: {} ({se}, {sample}; 95% interval {} to {}): {outcome}.",
             pct(c.relative),
-            100.0 * c.se,
             pct(lo),
             pct(hi)
         )
@@ -407,13 +474,21 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
             } else {
                 study.point_load.speed
             };
-            let verdict = change(s, default, 0.5 * default).map(|c| {
+            let mean = change(s, default, 0.5 * default).map(|c| {
                 judged(
-                    &format!("Halving the pipeline's {default} m/s"),
+                    &format!("Halving the pipeline's {default} m/s moves the mean"),
                     &c,
                     RATE_TOLERANCE,
                 )
             });
+            let typical = typical_change(s, default, 0.5 * default).map(|c| {
+                judged(
+                    "A typical specimen (the geometric mean of the paired ratios)",
+                    &c,
+                    RATE_TOLERANCE,
+                )
+            });
+            let verdict = mean.map(|m| m + &typical.unwrap_or_default());
             let values: Vec<String> = s.values.iter().map(|v| format!("{}", v.value)).collect();
             ("speed (m/s)", values.join(" / "), verdict)
         }
@@ -582,6 +657,130 @@ mod tests {
         // Without the pipeline's speed in the sweep there is no verdict.
         let s = sweep(vec![line("speed", 3.0 * v, &SEEDS, &BASE)]).unwrap();
         assert!(!statement(&study, &s).unwrap().contains("criterion"));
+    }
+
+    /// Sixteen specimens: `BASE` and its first four again, 10% stronger.
+    fn base16() -> (Vec<u64>, Vec<f64>) {
+        let seeds: Vec<u64> = (1..=16).collect();
+        let peaks: Vec<f64> = BASE
+            .iter()
+            .copied()
+            .chain(BASE[..4].iter().map(|b| 1.1 * b))
+            .collect();
+        (seeds, peaks)
+    }
+
+    #[test]
+    fn a_typical_specimens_change_is_found_and_a_switch_either_way_weighs_alike() {
+        let study = shipped();
+        let v = study.ucs.platen_speed;
+        let (seeds, base) = base16();
+        // Fourteen blocks 20% weaker at half speed (+-3% jitter); two switch failure path and
+        // carry 1.25 times as much.
+        let slow: Vec<f64> = base
+            .iter()
+            .enumerate()
+            .map(|(k, b)| match k {
+                3 | 9 => 1.25 * b,
+                _ => b * 0.8 * (1.0 + 0.03 * if k % 2 == 0 { 1.0 } else { -1.0 }),
+            })
+            .collect();
+        let s = sweep(vec![
+            line("speed", v, &seeds, &base),
+            line("speed", 0.5 * v, &seeds, &slow),
+        ])
+        .unwrap();
+        let typ = typical_change(&s, v, 0.5 * v).unwrap();
+        assert_eq!(typ.scale, Scale::Log);
+        assert_eq!(verdict(&typ, RATE_TOLERANCE), Verdict::Outside, "{typ:?}");
+        // exp(mean ln r) - 1 with 8 x ln(0.824) (even k), 6 x ln(0.776), 2 x ln(1.25).
+        let want =
+            ((8.0 * 0.824f64.ln() + 6.0 * 0.776f64.ln() + 2.0 * 1.25f64.ln()) / 16.0).exp_m1();
+        assert!((typ.relative - want).abs() < 1e-12, "{typ:?} {want}");
+        let text = statement(&study, &s).unwrap();
+        assert!(
+            text.contains("moves the mean")
+                && text.contains(
+                    "A typical specimen (the geometric mean of the paired ratios): -15.1%"
+                )
+                && text.contains("outside the 3% criterion"),
+            "{text}"
+        );
+        // No effect: every ratio 1 +- 0.5% and two blocks that switch both ways (x2 and x0.5).
+        // The typical change is nil and is not found outside the criterion.
+        let same: Vec<f64> = base
+            .iter()
+            .enumerate()
+            .map(|(k, b)| match k {
+                3 => 2.0 * b,
+                9 => 0.5 * b,
+                _ => b * (1.0 + 0.005 * if k % 2 == 0 { 1.0 } else { -1.0 }),
+            })
+            .collect();
+        let s = sweep(vec![
+            line("speed", v, &seeds, &base),
+            line("speed", 0.5 * v, &seeds, &same),
+        ])
+        .unwrap();
+        let typ = typical_change(&s, v, 0.5 * v).unwrap();
+        // The switches cancel: 8 x ln(1.005) + 6 x ln(0.995) + ln 2 + ln 0.5.
+        let want = ((8.0 * 1.005f64.ln() + 6.0 * 0.995f64.ln()) / 16.0).exp_m1();
+        assert!((typ.relative - want).abs() < 1e-12, "{typ:?} {want}");
+        assert!(
+            matches!(verdict(&typ, RATE_TOLERANCE), Verdict::Unresolved { .. }),
+            "{typ:?}"
+        );
+        // The mean gains more from the doubled block than it loses from the halved one.
+        let mean = change(&s, v, 0.5 * v).unwrap();
+        assert!(mean.relative > 0.02, "{mean:?}");
+        // Without the switching blocks: within.
+        let s = sweep(vec![
+            line("speed", v, &seeds, &base),
+            line("speed", 0.5 * v, &seeds, &moved16(&base, 0.005)),
+        ])
+        .unwrap();
+        let typ = typical_change(&s, v, 0.5 * v).unwrap();
+        assert_eq!(verdict(&typ, RATE_TOLERANCE), Verdict::Within, "{typ:?}");
+        // A disc-size sweep has no pairs, so no typical change.
+        let s = sweep(vec![
+            line("rmin", 0.7, &seeds, &base),
+            line("rmin", 0.495, &seeds, &base),
+        ])
+        .unwrap();
+        assert!(typical_change(&s, 0.7, 0.495).is_none());
+    }
+
+    /// `peaks` with a +-`jitter` (relative) per specimen.
+    fn moved16(peaks: &[f64], jitter: f64) -> Vec<f64> {
+        peaks
+            .iter()
+            .enumerate()
+            .map(|(k, b)| b * (1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 }))
+            .collect()
+    }
+
+    #[test]
+    fn the_typical_change_is_the_geometric_mean_with_the_mean_logs_error() {
+        // Ratios 0.5 and 2: mean log 0, sd(ln r) = sqrt(2) ln 2, se = ln 2; the interval is
+        // exp(+-t(1) ln 2) - 1.
+        let s = sweep(vec![
+            line("speed", 1.0, &[1, 2], &[10.0, 12.0]),
+            line("speed", 0.5, &[1, 2], &[5.0, 24.0]),
+        ])
+        .unwrap();
+        let c = typical_change(&s, 1.0, 0.5).unwrap();
+        assert!(c.relative.abs() < 1e-15, "{c:?}");
+        assert!((c.se - 2f64.ln()).abs() < 1e-12, "{c:?}");
+        let (lo, hi) = c.interval();
+        let h = 12.706 * 2f64.ln();
+        assert!((lo - (-h).exp_m1()).abs() < 1e-12 && (hi - h.exp_m1()).abs() < 1e-9);
+        // A peak of zero has no log ratio.
+        let s = sweep(vec![
+            line("speed", 1.0, &[1, 2], &[10.0, 12.0]),
+            line("speed", 0.5, &[1, 2], &[0.0, 24.0]),
+        ])
+        .unwrap();
+        assert!(typical_change(&s, 1.0, 0.5).is_none());
     }
 
     #[test]
