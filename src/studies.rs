@@ -601,9 +601,15 @@ mod tests {
 
     /// `BASE` times `factor`, with a per-specimen jitter of +-`jitter` (relative).
     fn moved(factor: f64, jitter: f64) -> Vec<f64> {
-        BASE.iter()
+        jittered(&BASE.map(|b| b * factor), jitter)
+    }
+
+    /// `peaks` with a per-specimen jitter of +-`jitter` (relative), alternating in sign.
+    fn jittered(peaks: &[f64], jitter: f64) -> Vec<f64> {
+        peaks
+            .iter()
             .enumerate()
-            .map(|(k, b)| b * factor * (1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 }))
+            .map(|(k, b)| b * (1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 }))
             .collect()
     }
 
@@ -736,7 +742,7 @@ mod tests {
         // Without the switching blocks: within.
         let s = sweep(vec![
             line("speed", v, &seeds, &base),
-            line("speed", 0.5 * v, &seeds, &moved16(&base, 0.005)),
+            line("speed", 0.5 * v, &seeds, &jittered(&base, 0.005)),
         ])
         .unwrap();
         let typ = typical_change(&s, v, 0.5 * v).unwrap();
@@ -748,15 +754,6 @@ mod tests {
         ])
         .unwrap();
         assert!(typical_change(&s, 0.7, 0.495).is_none());
-    }
-
-    /// `peaks` with a +-`jitter` (relative) per specimen.
-    fn moved16(peaks: &[f64], jitter: f64) -> Vec<f64> {
-        peaks
-            .iter()
-            .enumerate()
-            .map(|(k, b)| b * (1.0 + jitter * if k % 2 == 0 { 1.0 } else { -1.0 }))
-            .collect()
     }
 
     #[test]
