@@ -1173,12 +1173,15 @@ fn calibration_limits(
                 "UCS / point-load force, {o}: {:.1} MPa/kN in the lab, {:.1} MPa/kN in the \
                  calibrated model. The lab's point-load strengths are very low next to its UCS \
                  (the lab UCS is about {:.0} times the Is50 of a 50 mm block failing at the lab force, \
-                 where rocks usually show 15-25); a \
-                 bonded-disc model ties the two through the same bonds, so one parameter set \
-                 cannot hit both and the fit compromises in log space.",
+                 where rocks usually show 15-25). The model is not bound to one ratio: its \
+                 UCS follows the matrix cohesion and its point-load force the matrix tensile \
+                 strength, nearly independently (measured on the shipped set, README: \
+                 \"The UCS and the point-load force have separate knobs\"). This set's ratio \
+                 is {:.2} times the lab's.",
                 u.target / p.target,
                 u.achieved / p.achieved,
-                u.target / (p.target * 1e3 / (4.0 * 50e-3 * 50e-3 / std::f64::consts::PI) / 1e6)
+                u.target / (p.target * 1e3 / (4.0 * 50e-3 * 50e-3 / std::f64::consts::PI) / 1e6),
+                (u.achieved / p.achieved) / (u.target / p.target)
             ));
         }
     }
