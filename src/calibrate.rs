@@ -237,6 +237,13 @@ pub struct RawCalibration {
     /// only shrinks the timestep ([`Problem::joint_kn_max`]).
     #[serde(default = "default_joint_kn_max_ratio")]
     pub joint_kn_max_ratio: f64,
+    /// The central differences' step in log space (each knob times `exp(+-h)`). The peaks
+    /// are chaotic: a mean of a few specimens carries a log standard error (about 0.06 for 3
+    /// UCS specimens, 0.3 for 4 point-load blocks), which a difference reads as a slope error
+    /// of about that times sqrt(2) / (2 h). At 0.15 the point-load rows are noise (README:
+    /// "The UCS and the point-load force have separate knobs").
+    #[serde(default = "default_difference_step")]
+    pub difference_step: f64,
 }
 
 fn default_mode() -> String {
@@ -260,6 +267,9 @@ fn default_fine_iterations() -> usize {
 fn default_joint_kn_max_ratio() -> f64 {
     1.0
 }
+fn default_difference_step() -> f64 {
+    0.15
+}
 
 impl Default for RawCalibration {
     fn default() -> Self {
@@ -275,6 +285,7 @@ impl Default for RawCalibration {
             coarse_scale: None,
             fine_iterations: default_fine_iterations(),
             joint_kn_max_ratio: default_joint_kn_max_ratio(),
+            difference_step: default_difference_step(),
         }
     }
 }
@@ -424,6 +435,8 @@ pub struct Problem {
     pub fitted: [bool; 6],
     /// `calibration.joint_kn_max_ratio`: the bound of [`Problem::joint_kn_max`].
     pub joint_kn_max_ratio: f64,
+    /// `calibration.difference_step`: the central differences' log step.
+    pub difference_step: f64,
 }
 
 /// A point's knob values in the search's log space.
@@ -566,10 +579,19 @@ impl Problem {
                 c.joint_kn_max_ratio
             );
         }
+        // Above ln 3 a difference point is a different rock, not a neighbour.
+        if !(c.difference_step >= 0.01 && c.difference_step <= 1.1) {
+            bail!(
+                "config {}: calibration.difference_step = {}: must lie in [0.01, 1.1] (log space)",
+                study.config_path.display(),
+                c.difference_step
+            );
+        }
         let knobs = c.knobs();
         let config_values = knobs.iter().map(|k| k.get(&base)).collect();
         Ok(Problem {
             joint_kn_max_ratio: c.joint_kn_max_ratio,
+            difference_step: c.difference_step,
             coarse_scale: c.coarse_scale,
             fine_iterations: c.fine_iterations,
             base,
@@ -1222,7 +1244,7 @@ fn search(
     status(1, &best);
 
     // Levenberg-Marquardt with a central-difference Jacobian and Broyden updates.
-    let h = 0.15f64;
+    let h = problem.difference_step;
     let mut jac = jac0;
     let mut lambda = 1e-2;
     let mut rejected = 0;
@@ -1918,6 +1940,30 @@ mod tests {
     }
 
     #[test]
+    fn a_difference_step_outside_its_range_is_refused_and_one_inside_reaches_the_problem() {
+        let mut study = Study::load(Path::new("pipeline.toml")).unwrap();
+        let lab = LabData::load(&study.lab_dir).unwrap();
+        assert_eq!(Problem::new(&study, &lab).unwrap().difference_step, 0.15);
+        for bad in [0.0, 0.005, 1.2, -0.5, f64::NAN] {
+            study
+                .raw
+                .calibration
+                .get_or_insert_with(Default::default)
+                .difference_step = bad;
+            let err = Problem::new(&study, &lab)
+                .err()
+                .expect("refused")
+                .to_string();
+            assert!(
+                err.contains("pipeline.toml") && err.contains("calibration.difference_step"),
+                "{err}"
+            );
+        }
+        study.raw.calibration.as_mut().unwrap().difference_step = 0.7;
+        assert_eq!(Problem::new(&study, &lab).unwrap().difference_step, 0.7);
+    }
+
+    #[test]
     fn the_joint_stiffness_bound_is_the_matrix_contact_stiffness_per_unit_area() {
         let (mut study, problem) = problem();
         // Shipped: rmin 0.7 mm, radius ratio 1.66, so R1 + R2 = 1.862 mm at the mean pair;
@@ -2059,6 +2105,49 @@ mod tests {
                     p.score(v.clone(), sims, failures)
                 })
                 .collect())
+        }
+    }
+
+    #[test]
+    fn the_difference_points_lie_the_configured_step_either_side_of_the_point() {
+        let (_, mut problem) = problem();
+        problem.difference_step = 0.6;
+        let star = problem.config_values.clone();
+        // Mean errors of zero (no similarity step): the first batch of several points is the
+        // Jacobian's, in the loop's first iteration (numbered 2).
+        let d: [f64; 6] = [0.3, -0.3, 0.2, -0.2, 0.1, -0.1];
+        let x0: Vec<f64> = star.iter().zip(d).map(|(s, d)| s * d.exp()).collect();
+        let batches = std::cell::RefCell::new(Vec::new());
+        let mut inner = synthetic(&problem, |_| false);
+        let mut eval = |p: &Problem, points: &[Vec<f64>]| {
+            batches.borrow_mut().push(points.to_vec());
+            inner(p, points)
+        };
+        search(
+            &problem,
+            None,
+            x0.clone(),
+            None,
+            2,
+            "",
+            &mut eval,
+            &ProgressBar::hidden(),
+        )
+        .unwrap();
+        let batches = batches.into_inner();
+        let jac = batches
+            .iter()
+            .find(|b| b.len() > 1)
+            .expect("a batch of difference points");
+        // Forward points of every knob, then backward ones, each exp(+-0.6) in one knob only.
+        let n = x0.len();
+        assert_eq!(jac.len(), 2 * n);
+        for (m, point) in jac.iter().enumerate() {
+            let (k, sign) = (m % n, if m < n { 1.0 } else { -1.0 });
+            for (i, (v, v0)) in point.iter().zip(&x0).enumerate() {
+                let want = if i == k { (sign * 0.6f64).exp() } else { 1.0 };
+                assert!((v / v0 / want - 1.0).abs() < 1e-12, "point {m} knob {i}");
+            }
         }
     }
 

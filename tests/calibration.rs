@@ -119,6 +119,9 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         // Shipped; the truth's joints (3,000 GPa/m) are a fifth of its matrix's (30 GPa over
         // R1 + R2 = 1.862 mm: 16,100 GPa/m), so the bound does not bind.
         joint_kn_max_ratio: 1.0,
+        difference_step: std::env::var("SHALE_TEST_H")
+            .map(|v| v.parse().unwrap())
+            .unwrap_or(0.15),
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
@@ -138,6 +141,14 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         ..probe
     };
     let out = calibrate(&problem, &bar).unwrap();
+    // Shown with --nocapture: what the README quotes.
+    for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
+        eprintln!("{}: {:+.2}%", k.name(), 100.0 * (found / truth - 1.0));
+    }
+    eprintln!(
+        "objective {:.5}, history {:?}",
+        out.best.objective, out.history
+    );
     for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
         // The stiffnesses within 5%; the strengths within 15% (see the test's comment).
         let bound = match k {
