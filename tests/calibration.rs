@@ -119,9 +119,8 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         // Shipped; the truth's joints (3,000 GPa/m) are a fifth of its matrix's (30 GPa over
         // R1 + R2 = 1.862 mm: 16,100 GPa/m), so the bound does not bind.
         joint_kn_max_ratio: 1.0,
-        difference_step: std::env::var("SHALE_TEST_H")
-            .map(|v| v.parse().unwrap())
-            .unwrap_or(0.15),
+        // The shipped default.
+        difference_step: 0.15,
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
