@@ -1531,8 +1531,9 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
         method: format!(
             "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
              {}similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
-             mean peak error), then Levenberg-Marquardt with a central-difference Jacobian and \
-             Broyden updates. {}{}Each evaluation runs the UCS test in both orientations on the \
+             mean peak error), then Levenberg-Marquardt with a central-difference Jacobian \
+             (each knob times exp(+-{})) and Broyden updates. {}{}Each evaluation runs the UCS \
+             test in both orientations on the \
              same {} specimens and the point load on the same {} blocks (common random \
              numbers; every block kept, valid or not, without the ISRM retest, and stopped \
              at its through-going failure). {}{} simulations, {:.0} s on this machine; \
@@ -1554,6 +1555,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             } else {
                 String::new()
             },
+            problem.difference_step,
             match problem.coarse_scale {
                 Some(s) => format!(
                     "In two stages: first on specimens {:.0}% of the size ({}), then on from \
