@@ -1920,6 +1920,15 @@ mod tests {
         assert_eq!(m.targets.values[4], 0.5 * problem.targets.values[4]);
     }
 
+    /// `Problem::new` refuses the study with an error naming the config file and `setting`.
+    fn refused(study: &Study, lab: &LabData, setting: &str) {
+        let err = Problem::new(study, lab).err().expect("refused").to_string();
+        assert!(
+            err.contains("pipeline.toml") && err.contains(setting),
+            "{err}"
+        );
+    }
+
     #[test]
     fn a_coarse_scale_outside_its_range_is_refused() {
         let mut study = Study::load(Path::new("pipeline.toml")).unwrap();
@@ -1930,14 +1939,7 @@ mod tests {
                 .calibration
                 .get_or_insert_with(Default::default)
                 .coarse_scale = Some(bad);
-            let err = Problem::new(&study, &lab)
-                .err()
-                .expect("refused")
-                .to_string();
-            assert!(
-                err.contains("pipeline.toml") && err.contains("calibration.coarse_scale"),
-                "{err}"
-            );
+            refused(&study, &lab, "calibration.coarse_scale");
         }
     }
 
@@ -1952,14 +1954,7 @@ mod tests {
                 .calibration
                 .get_or_insert_with(Default::default)
                 .difference_step = bad;
-            let err = Problem::new(&study, &lab)
-                .err()
-                .expect("refused")
-                .to_string();
-            assert!(
-                err.contains("pipeline.toml") && err.contains("calibration.difference_step"),
-                "{err}"
-            );
+            refused(&study, &lab, "calibration.difference_step");
         }
         study.raw.calibration.as_mut().unwrap().difference_step = 0.7;
         assert_eq!(Problem::new(&study, &lab).unwrap().difference_step, 0.7);

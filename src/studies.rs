@@ -283,22 +283,32 @@ fn sample_var(x: &[f64]) -> f64 {
     stats::sample_sd(x).map_or(f64::NAN, |s| s * s)
 }
 
+/// The sweep's values `from` and `to`, if it has both.
+fn values_at(s: &Sweep, from: f64, to: f64) -> Option<(&Value, &Value)> {
+    let a = s.values.iter().find(|v| close(v.value, from))?;
+    let b = s.values.iter().find(|v| close(v.value, to))?;
+    Some((a, b))
+}
+
+/// The peaks of the seeds run at both values, in `a`'s order: (at `a`, at `b`).
+fn pairs(a: &Value, b: &Value) -> (Vec<f64>, Vec<f64>) {
+    a.seeds
+        .iter()
+        .zip(&a.peaks)
+        .filter_map(|(seed, pa)| b.peak_of(*seed).map(|pb| (*pa, pb)))
+        .unzip()
+}
+
 /// The change of the mean peak from value `from` to value `to`, if the sweep has both. A
 /// speed sweep is paired by seed (the common seeds only): the standard error of the ratio of
 /// means R is sd(b - R a) / (sqrt(n) mean(a)). A disc-size sweep is not (every value has its own
 /// packings): R sqrt(var(a) / (n_a mean(a)^2) + var(b) / (n_b mean(b)^2)), with the smaller
 /// sample's degrees of freedom (conservative).
 pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
-    let a = s.values.iter().find(|v| close(v.value, from))?;
-    let b = s.values.iter().find(|v| close(v.value, to))?;
+    let (a, b) = values_at(s, from, to)?;
     let paired = s.lines.first()?.param == "speed";
     if paired {
-        let (x, y): (Vec<f64>, Vec<f64>) = a
-            .seeds
-            .iter()
-            .zip(&a.peaks)
-            .filter_map(|(seed, pa)| b.peak_of(*seed).map(|pb| (*pa, pb)))
-            .unzip();
+        let (x, y) = pairs(a, b);
         let n = x.len();
         let (ma, mb) = (stats::mean(&x).ok()?, stats::mean(&y).ok()?);
         let r = mb / ma;
@@ -339,13 +349,12 @@ pub fn typical_change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
     if s.lines.first()?.param != "speed" {
         return None;
     }
-    let a = s.values.iter().find(|v| close(v.value, from))?;
-    let b = s.values.iter().find(|v| close(v.value, to))?;
-    let logs: Vec<f64> = a
-        .seeds
+    let (a, b) = values_at(s, from, to)?;
+    let (x, y) = pairs(a, b);
+    let logs: Vec<f64> = x
         .iter()
-        .zip(&a.peaks)
-        .filter_map(|(seed, pa)| b.peak_of(*seed).map(|pb| pb / pa))
+        .zip(&y)
+        .map(|(pa, pb)| pb / pa)
         .map(|r| if r > 0.0 { r.ln() } else { f64::NAN })
         .collect();
     if logs.is_empty() || logs.iter().any(|l| !l.is_finite()) {

@@ -1,7 +1,9 @@
 //! Calibration: parameters that generated synthetic targets are recovered from those targets.
 
 use indicatif::ProgressBar;
-use shale_dem::calibrate::{calibrate, calibration_seeds, Knob, Outcome, Problem, Targets};
+use shale_dem::calibrate::{
+    calibrate, calibration_seeds, Knob, Outcome, Problem, RawCalibration, Targets,
+};
 use shale_dem::config::{RawConfig, Study};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
@@ -119,8 +121,7 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         // Shipped; the truth's joints (3,000 GPa/m) are a fifth of its matrix's (30 GPa over
         // R1 + R2 = 1.862 mm: 16,100 GPa/m), so the bound does not bind.
         joint_kn_max_ratio: 1.0,
-        // The shipped default.
-        difference_step: 0.15,
+        difference_step: RawCalibration::default().difference_step,
     };
     let bar = ProgressBar::hidden();
     let counter = AtomicUsize::new(0);
@@ -141,14 +142,12 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
     };
     let out = calibrate(&problem, &bar).unwrap();
     // Shown with --nocapture: what the README quotes.
-    for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
-        eprintln!("{}: {:+.2}%", k.name(), 100.0 * (found / truth - 1.0));
-    }
     eprintln!(
         "objective {:.5}, history {:?}",
         out.best.objective, out.history
     );
     for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
+        eprintln!("{}: {:+.2}%", k.name(), 100.0 * (found / truth - 1.0));
         // The stiffnesses within 5%; the strengths within 15% (see the test's comment).
         let bound = match k {
             Knob::MatrixCohesion | Knob::JointTensile => 0.15,
