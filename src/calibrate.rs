@@ -610,8 +610,14 @@ impl Problem {
 
     /// Starts the search from the knob values of a previous calibration instead of the
     /// config's (a warm start after a change of protocol: the similarity steps and the first
-    /// iterations from Tables 5-6 are not repeated). Only the knobs move; every other
-    /// parameter stays the config's. Fails if the file's contact models are not the config's.
+    /// iterations from Tables 5-6 are not repeated). Every parameter a calibration fits (the
+    /// six of [`DEFAULT_KNOBS`], and the joint shear stiffness when it is a knob) takes the
+    /// file's value, whether this search moves it or not: with a subset of the knobs, the
+    /// others stay where the previous calibration put them, not at the config's Tables 5-6
+    /// (session 21 lost a run to that: the strengths alone from a calibrated file, the
+    /// moduli of the Tables 5-6 stiffnesses, 50 times too soft, an objective of 31 that no
+    /// strength could lower). Every other parameter (friction, spacing, ...) stays the
+    /// config's. Fails if the file's contact models are not the config's.
     pub fn start_from(
         &mut self,
         file: &CalibratedFile,
@@ -629,7 +635,9 @@ impl Problem {
         let mut from = self.base.clone();
         from.matrix = file.matrix.clone();
         from.lamination = file.lamination.clone();
-        for k in &self.knobs {
+        let mut fitted: Vec<Knob> = DEFAULT_KNOBS.to_vec();
+        fitted.extend(self.knobs.iter().filter(|k| !DEFAULT_KNOBS.contains(k)));
+        for k in &fitted {
             let v = k.get(&from);
             if !(v.is_finite() && v > 0.0) {
                 bail!(
@@ -1836,7 +1844,7 @@ mod tests {
     }
 
     #[test]
-    fn a_warm_start_moves_only_the_knobs_to_the_previous_calibration() {
+    fn a_warm_start_takes_the_fitted_parameters_of_the_previous_calibration() {
         let (study, mut problem) = problem();
         let path = Path::new("calibrated.toml");
         let (file, sha) = CalibratedFile::read(path).expect("shipped calibration reads");
@@ -2354,6 +2362,38 @@ mod tests {
         .unwrap();
         let back: SimRecord = serde_json::from_str(&text).unwrap();
         assert!(matches!(back, SimRecord::Failed { failed } if failed == "unstable"));
+    }
+
+    #[test]
+    fn a_warm_start_on_a_knob_subset_keeps_the_previous_stiffnesses() {
+        let (study, _) = problem();
+        let mut raw = study.raw.clone();
+        let c = raw.calibration.get_or_insert_with(Default::default);
+        c.knobs = Some(vec![
+            Knob::MatrixTensile,
+            Knob::MatrixCohesion,
+            Knob::JointTensile,
+            Knob::JointCohesion,
+        ]);
+        let study = Study::from_raw(raw, &study.config_path, study.config_sha256.clone()).unwrap();
+        let lab = LabData::load(&study.lab_dir).unwrap();
+        let mut problem = Problem::new(&study, &lab).unwrap();
+        let path = Path::new("calibrated.toml");
+        let (file, sha) = CalibratedFile::read(path).unwrap();
+        // The config holds Tables 5-6: a modulus 30 times below the calibrated one.
+        assert!(problem.base.matrix.emod_gpa < file.matrix.emod_gpa / 10.0);
+        let friction = problem.base.matrix.friction;
+        problem.start_from(&file, path, &sha).unwrap();
+        // Not moved by this search, but fitted by the previous one: the file's.
+        assert_eq!(problem.base.matrix.emod_gpa, file.matrix.emod_gpa);
+        assert_eq!(
+            problem.base.lamination.kn_gpa_per_m,
+            file.lamination.kn_gpa_per_m
+        );
+        // Moved: the file's as well.
+        assert_eq!(problem.base.matrix.tensile_mpa, file.matrix.tensile_mpa);
+        // Never fitted: the config's.
+        assert_eq!(problem.base.matrix.friction, friction);
     }
 
     #[test]

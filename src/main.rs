@@ -36,8 +36,10 @@ enum Command {
     Calibrate {
         #[arg(long, default_value = "pipeline.toml")]
         config: PathBuf,
-        /// Start from the knob values of this previous calibration (a calibrated.toml) instead
-        /// of the config's: a warm start after a change of test protocol.
+        /// Start from this previous calibration (a calibrated.toml) instead of the config's
+        /// values: every parameter a calibration fits takes the file's value, moved by this
+        /// search or not; the rest stays the config's. A warm start after a change of test
+        /// protocol.
         #[arg(long)]
         start: Option<PathBuf>,
     },
