@@ -1800,11 +1800,25 @@ pub fn run(
 mod tests {
     use super::*;
 
+    /// The shipped config with the method's defaults: the six knobs and the default
+    /// difference step (the shipped calibration moved the strengths alone, at 0.5), so that
+    /// these tests check the method, not which settings the shipped file was made with.
     fn problem() -> (Study, Problem) {
-        let study = Study::load(Path::new("pipeline.toml")).expect("shipped config loads");
+        let study = method_defaults(shipped_study());
         let lab = LabData::load(&study.lab_dir).expect("shipped lab data loads");
         let problem = Problem::new(&study, &lab).expect("shipped calibration settings");
         (study, problem)
+    }
+
+    fn shipped_study() -> Study {
+        Study::load(Path::new("pipeline.toml")).expect("shipped config loads")
+    }
+
+    fn method_defaults(mut study: Study) -> Study {
+        let c = study.raw.calibration.get_or_insert_with(Default::default);
+        c.knobs = None;
+        c.difference_step = RawCalibration::default().difference_step;
+        study
     }
 
     #[test]
@@ -1953,9 +1967,12 @@ mod tests {
 
     #[test]
     fn a_difference_step_outside_its_range_is_refused_and_one_inside_reaches_the_problem() {
-        let mut study = Study::load(Path::new("pipeline.toml")).unwrap();
+        let mut study = method_defaults(shipped_study());
         let lab = LabData::load(&study.lab_dir).unwrap();
         assert_eq!(Problem::new(&study, &lab).unwrap().difference_step, 0.15);
+        // The shipped file's step, from the shipped config.
+        let shipped = shipped_study();
+        assert_eq!(Problem::new(&shipped, &lab).unwrap().difference_step, 0.5);
         for bad in [0.0, 0.005, 1.2, -0.5, f64::NAN] {
             study
                 .raw
