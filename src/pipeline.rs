@@ -1175,7 +1175,7 @@ fn calibration_limits(
                  (the lab UCS is about {:.0} times the Is50 of a 50 mm block failing at the lab force, \
                  where rocks usually show 15-25). The model is not bound to one ratio: its \
                  UCS follows the matrix cohesion and its point-load force the matrix tensile \
-                 strength, nearly independently (measured on the shipped set, README: \
+                 strength, nearly independently (measured on the session-5 set, README: \
                  \"The UCS and the point-load force have separate knobs\"). This set's ratio \
                  is {:.2} times the lab's.",
                 u.target / p.target,
