@@ -2383,16 +2383,18 @@ mod tests {
 
     #[test]
     fn a_warm_start_on_a_knob_subset_keeps_the_previous_stiffnesses() {
-        let (study, _) = problem();
-        let mut raw = study.raw.clone();
-        let c = raw.calibration.get_or_insert_with(Default::default);
-        c.knobs = Some(vec![
+        let (mut study, _) = problem();
+        study
+            .raw
+            .calibration
+            .as_mut()
+            .expect("set by problem()")
+            .knobs = Some(vec![
             Knob::MatrixTensile,
             Knob::MatrixCohesion,
             Knob::JointTensile,
             Knob::JointCohesion,
         ]);
-        let study = Study::from_raw(raw, &study.config_path, study.config_sha256.clone()).unwrap();
         let lab = LabData::load(&study.lab_dir).unwrap();
         let mut problem = Problem::new(&study, &lab).unwrap();
         let path = Path::new("calibrated.toml");
