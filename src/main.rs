@@ -5,6 +5,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use shale_dem::config::Study;
+use shale_dem::lab::CrackCounts;
 use shale_dem::simulate::{parse_orientation, simulate, write_outcome, TestKind};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -334,16 +335,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
                 // One serial engine per seed, the seeds in parallel: the same numbers at any
                 // thread count.
-                let runs: Vec<(f64, usize, f64, u64)> = seeds
+                let runs: Vec<(f64, usize, f64, u64, CrackCounts)> = seeds
                     .par_iter()
                     .map(|&seed| {
                         let (o, _) = simulate(&study, kind, angle, !no_lamination, seed, |_| {})?;
-                        let (peak, steps) = match (&o.ucs, &o.point_load) {
-                            (Some(u), _) => (u.ucs / 1e6, u.steps),
-                            (_, Some(p)) => (p.peak_force / 1e3, p.steps),
-                            _ => (f64::NAN, 0),
+                        let (peak, steps, cracks) = match (&o.ucs, &o.point_load) {
+                            (Some(u), _) => (u.ucs / 1e6, u.steps, u.cracks),
+                            (_, Some(p)) => (p.peak_force / 1e3, p.steps, p.cracks),
+                            _ => (f64::NAN, 0, CrackCounts::default()),
                         };
-                        Ok((peak, o.specimen.particles, o.wall_s, steps))
+                        Ok((peak, o.specimen.particles, o.wall_s, steps, cracks))
                     })
                     .collect::<anyhow::Result<_>>()?;
                 let peaks: Vec<f64> = runs.iter().map(|r| r.0).collect();
@@ -362,6 +363,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     particles: runs.iter().map(|r| r.1).collect(),
                     wall_s: runs.iter().map(|r| r.2).sum(),
                     steps: runs.iter().map(|r| r.3).collect(),
+                    cracks: runs.iter().map(|r| r.4).collect(),
                     config_sha256: base.config_sha256.clone(),
                     git_commit: shale_dem::simulate::GIT_COMMIT.to_string(),
                 };

@@ -40,6 +40,10 @@ pub struct SweepLine {
     /// (absent from lines written before it was recorded).
     #[serde(default)]
     pub steps: Vec<u64>,
+    /// Broken bonds by kind per seed at the end of the test kept, to tell failure modes apart
+    /// (absent from lines written before session 22).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cracks: Vec<crate::lab::CrackCounts>,
     pub config_sha256: String,
     pub git_commit: String,
 }
@@ -582,6 +586,7 @@ mod tests {
             particles: seeds.iter().map(|s| 1000 + *s as usize).collect(),
             wall_s: 1.0,
             steps: Vec::new(),
+            cracks: Vec::new(),
             config_sha256: "abcdef0123456789".into(),
             git_commit: "c0ffee".into(),
         }
@@ -911,5 +916,29 @@ mod tests {
         let err = format!("{:#}", load(&dir).err().unwrap());
         assert!(err.contains("a.jsonl line 2"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn crack_counts_per_seed_round_trip_and_older_lines_without_them_still_load() {
+        let mut with = line("speed", 0.1, &[1, 2], &[1.0, 2.0]);
+        with.cracks = vec![
+            crate::lab::CrackCounts {
+                tensile_matrix: 3,
+                shear_matrix: 1,
+                tensile_joint: 7,
+                shear_joint: 0,
+            },
+            crate::lab::CrackCounts::default(),
+        ];
+        let text = serde_json::to_string(&with).unwrap();
+        assert!(text.contains("\"tensile_joint\":7"), "{text}");
+        assert_eq!(serde_json::from_str::<SweepLine>(&text).unwrap(), with);
+        // A line as written before the counts were recorded: no "cracks" key.
+        let old = serde_json::to_string(&line("speed", 0.1, &[1], &[1.0])).unwrap();
+        assert!(!old.contains("cracks"), "{old}");
+        assert!(serde_json::from_str::<SweepLine>(&old)
+            .unwrap()
+            .cracks
+            .is_empty());
     }
 }
