@@ -398,8 +398,11 @@ fn rock_study(name: &str, matrix: [f64; 3], joints: [f64; 4]) -> Study {
     })
 }
 
-/// The shipped study with the shipped calibration's rock (calibrated.toml, rounded).
-fn shipped_rock(name: &str) -> Study {
+/// The shipped study with session 5's calibrated rock (shipped until session 21, now
+/// `studies/superseded-calibration-e7d2ce2/calibrated.toml`; rounded): the rock the tests below
+/// were measured on. The shipped calibration's strengths are 1.9 / 0.79 / 2.9 / 2.7 times its
+/// matrix tensile / matrix cohesion / joint tensile / joint cohesion; its stiffnesses are these.
+fn session5_rock(name: &str) -> Study {
     rock_study(
         name,
         [17.885, 0.3998, 42.165],
@@ -547,9 +550,9 @@ fn held_below_its_peak_a_laminated_specimen_comes_to_rest_between_rough_platens_
 #[test]
 fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
     use shale_dem::simulate::{retest_seed, simulate, TestKind};
-    // The shipped calibration's rock on 25 mm blocks loaded across the laminae: about a
+    // Session 5's rock on 25 mm blocks loaded across the laminae: about a
     // third of them end invalid (they crush under the tips before a fracture runs through).
-    let base = shipped_rock("retest");
+    let base = session5_rock("retest");
     let small = |retests: u32| {
         edited(&base, |raw| {
             raw.specimen.pl_width_mm = 25.0;
@@ -590,13 +593,13 @@ fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
 
 /// A calibration point-load test ends at the first recorded point past its through-going
 /// failure (`calibrate::stop_point_load_at_failure`): it reads the same failure force, to the
-/// bit, as the full test, in fewer steps. The shipped calibration's rock on 25 mm blocks, in
+/// bit, as the full test, in fewer steps. Session 5's rock on 25 mm blocks, in
 /// both orientations.
 #[test]
 fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_force() {
     use shale_dem::calibrate::stop_point_load_at_failure;
     use shale_dem::simulate::{simulate, TestKind};
-    let full = edited(&shipped_rock("failure-stop"), |raw| {
+    let full = edited(&session5_rock("failure-stop"), |raw| {
         raw.specimen.pl_width_mm = 25.0;
         raw.specimen.pl_height_mm = 25.0;
         raw.point_load_test.invalid_retests = 0;
@@ -643,7 +646,7 @@ fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_for
 #[test]
 fn point_load_blocks_are_built_of_their_own_disc_size() {
     use shale_dem::simulate::{simulate, TestKind};
-    let coarse = edited(&shipped_rock("pl-rmin"), |raw| {
+    let coarse = edited(&session5_rock("pl-rmin"), |raw| {
         raw.specimen.pl_width_mm = 20.0;
         raw.specimen.pl_height_mm = 20.0;
         raw.point_load_test.invalid_retests = 0;
@@ -715,7 +718,7 @@ fn the_ucs_stop_ends_no_test_before_its_peak() {
 /// calibration's rock on a 25 mm parallel block (0.7 mm discs).
 #[test]
 fn a_crack_paced_test_is_the_continuous_one_until_the_first_break_and_then_pauses() {
-    let base = edited(&shipped_rock("paced"), |raw| {
+    let base = edited(&session5_rock("paced"), |raw| {
         raw.specimen.pl_width_mm = 25.0;
         raw.specimen.pl_height_mm = 25.0;
     });
