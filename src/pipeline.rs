@@ -1167,6 +1167,22 @@ fn calibration_limits(
             }
         ));
     }
+    if let (Some(up), Some(un)) = (get("UCS parallel"), get("UCS perpendicular")) {
+        let (lab, model) = (un.target / up.target, un.achieved / up.achieved);
+        out.push(format!(
+            "Strength anisotropy: the lab's perpendicular UCS is {lab:.2} times its parallel \
+             one; the calibrated model gives {model:.2} on its calibration specimens.{}",
+            if (model / lab).ln().abs() > 0.05 {
+                " The strengths cannot close that gap: in this model both UCS follow the matrix \
+                 cohesion alike and the joints barely enter either, so no strength moves the \
+                 ratio by more than 7% per factor e (measured at the session-21 \
+                 calibration's difference points). The lamina spacing, which the calibration \
+                 does not move, does (README: \"Why no strength reaches the UCS anisotropy\")."
+            } else {
+                ""
+            }
+        ));
+    }
     for o in ["parallel", "perpendicular"] {
         if let (Some(u), Some(p)) = (get(&format!("UCS {o}")), get(&format!("PL force {o}"))) {
             out.push(format!(
@@ -1176,7 +1192,8 @@ fn calibration_limits(
                  where rocks usually show 15-25). The model is not bound to one ratio: its \
                  UCS follows the matrix cohesion and its point-load force the matrix tensile \
                  strength, nearly independently (measured on the session-5 set, README: \
-                 \"The UCS and the point-load force have separate knobs\"). This set's ratio \
+                 \"The UCS and the point-load force have separate knobs\", and at the \
+                 session-21 calibration's difference points). This set's ratio \
                  is {:.2} times the lab's.",
                 u.target / p.target,
                 u.achieved / p.achieved,
@@ -1529,15 +1546,19 @@ mod limits_tests {
     use super::calibration_limits;
     use crate::report::model::{CalibratedParameter, Calibration, CalibrationTarget};
 
-    fn calibration(e_model: [f64; 2], kn: f64, kn_upper: Option<f64>) -> Calibration {
-        let target = |name: &str, target: f64, achieved: f64| CalibrationTarget {
+    /// A target within 5% (the unit is not read by the limits).
+    fn target(name: &str, target: f64, achieved: f64) -> CalibrationTarget {
+        CalibrationTarget {
             name: name.into(),
             unit: "GPa".into(),
             target,
             achieved,
             tolerance: 0.05 * target,
             hit: (achieved - target).abs() <= 0.05 * target,
-        };
+        }
+    }
+
+    fn calibration(e_model: [f64; 2], kn: f64, kn_upper: Option<f64>) -> Calibration {
         Calibration {
             method: String::new(),
             parameters: vec![CalibratedParameter {
@@ -1598,6 +1619,25 @@ mod limits_tests {
         assert!(
             elastic.contains("out of its reach") && elastic.contains("Both have the elastic order"),
             "{elastic}"
+        );
+        // The UCS anisotropy: the session-21 calibration's own numbers (lab 22.57 / 11.83 =
+        // 1.91, model 21.65 / 15.07 = 1.44) are more than 5% apart and get the cause; a model
+        // within 5% of the lab's ratio gets the numbers alone.
+        let mut c = calibration([4.5, 6.5], 3647.0, None);
+        c.targets.push(target("UCS parallel", 11.83, 15.07));
+        c.targets.push(target("UCS perpendicular", 22.57, 21.65));
+        let gap = text(&c, None);
+        assert!(
+            gap.contains("perpendicular UCS is 1.91 times")
+                && gap.contains("the calibrated model gives 1.44 on its calibration specimens")
+                && gap.contains("The lamina spacing"),
+            "{gap}"
+        );
+        c.targets[3] = target("UCS perpendicular", 22.57, 22.57 * 15.07 / 11.83 * 0.97);
+        let near = text(&c, None);
+        assert!(
+            near.contains("Strength anisotropy") && !near.contains("cannot close"),
+            "{near}"
         );
         // No twin secants (no UCS twin, or a curve without a gauge): nothing measured is said.
         let none = text(&calibration([7.7, 4.5], 3647.0, None), None);
