@@ -77,6 +77,10 @@ pub enum Knob {
     JointTensile,
     /// Smooth-joint cohesion (`lamination.cohesion_mpa`).
     JointCohesion,
+    /// The effective spacing of the smooth-joint planes (`lamination.spacing_mm`): a length,
+    /// neither a stiffness nor a strength, so the similarity steps leave it alone. The UCS
+    /// anisotropy follows it and barely any strength (README, session 22).
+    LaminaSpacing,
 }
 
 impl Knob {
@@ -89,6 +93,7 @@ impl Knob {
             Knob::MatrixCohesion => "matrix.cohesion_mpa",
             Knob::JointTensile => "lamination.tensile_mpa",
             Knob::JointCohesion => "lamination.cohesion_mpa",
+            Knob::LaminaSpacing => "lamination.spacing_mm",
         }
     }
 
@@ -96,12 +101,25 @@ impl Knob {
         match self {
             Knob::MatrixEmod => "GPa",
             Knob::JointKn | Knob::JointKs => "GPa/m",
+            Knob::LaminaSpacing => "mm",
             _ => "MPa",
         }
     }
 
     fn is_stiffness(self) -> bool {
         matches!(self, Knob::MatrixEmod | Knob::JointKn | Knob::JointKs)
+    }
+
+    /// The log factor a similarity step moves this knob by: every stiffness by the mean log
+    /// error of the moduli `re`, every strength by that of the peaks `rp` (each with the
+    /// opposite sign), a length not at all (no similarity law scales it at fixed specimen
+    /// size).
+    fn similarity_log_step(self, re: f64, rp: f64) -> f64 {
+        match self {
+            Knob::LaminaSpacing => 0.0,
+            k if k.is_stiffness() => -re,
+            _ => -rp,
+        }
     }
 
     pub fn get(self, raw: &RawConfig) -> f64 {
@@ -113,6 +131,7 @@ impl Knob {
             Knob::MatrixCohesion => raw.matrix.cohesion_mpa,
             Knob::JointTensile => raw.lamination.tensile_mpa,
             Knob::JointCohesion => raw.lamination.cohesion_mpa,
+            Knob::LaminaSpacing => raw.lamination.spacing_mm,
         }
     }
 
@@ -129,6 +148,7 @@ impl Knob {
             Knob::MatrixCohesion => raw.matrix.cohesion_mpa = v,
             Knob::JointTensile => raw.lamination.tensile_mpa = v,
             Knob::JointCohesion => raw.lamination.cohesion_mpa = v,
+            Knob::LaminaSpacing => raw.lamination.spacing_mm = v,
         }
     }
 }
@@ -1221,7 +1241,7 @@ fn search(
     status(0, &best);
 
     // Similarity steps: every stiffness by the mean modulus error, every strength by the mean
-    // peak error. Exact in the quasi-static, scale-free limit; repeated while it helps (the
+    // peak error, a length (the lamina spacing) not at all. Exact in the quasi-static, scale-free limit; repeated while it helps (the
     // second step corrects what the first one's nonlinearity left), at most twice.
     for _ in 0..2 {
         let r = problem.residuals(&best.sims);
@@ -1233,7 +1253,7 @@ fn search(
             .knobs
             .iter()
             .zip(&best.values)
-            .map(|(k, v)| v * (-(if k.is_stiffness() { re } else { rp })).exp())
+            .map(|(k, v)| v * k.similarity_log_step(re, rp).exp())
             .collect();
         // Every stiffness moves alike, so the joints stay inside their bound unless the
         // matrix modulus is not a knob.
@@ -2413,6 +2433,48 @@ mod tests {
         assert_eq!(problem.base.matrix.tensile_mpa, file.matrix.tensile_mpa);
         // Never fitted: the config's.
         assert_eq!(problem.base.matrix.friction, friction);
+    }
+
+    #[test]
+    fn the_lamina_spacing_is_a_knob_that_similarity_steps_leave_alone_and_a_warm_start_takes() {
+        // Named in a config as the other knobs are.
+        let c: RawCalibration =
+            toml::from_str("knobs = [\"matrix_cohesion\", \"lamina_spacing\"]").unwrap();
+        assert_eq!(c.knobs(), vec![Knob::MatrixCohesion, Knob::LaminaSpacing]);
+        let k = Knob::LaminaSpacing;
+        assert_eq!((k.name(), k.unit()), ("lamination.spacing_mm", "mm"));
+        let mut raw = shipped_study().raw;
+        k.set(&mut raw, 6.0);
+        assert_eq!((raw.lamination.spacing_mm, k.get(&raw)), (6.0, 6.0));
+        // A similarity step: stiffnesses by -re, strengths by -rp, the spacing not at all.
+        let (re, rp) = (0.2, -0.1);
+        assert_eq!(Knob::MatrixEmod.similarity_log_step(re, rp), -0.2);
+        assert_eq!(Knob::JointKs.similarity_log_step(re, rp), -0.2);
+        assert_eq!(Knob::JointCohesion.similarity_log_step(re, rp), 0.1);
+        assert_eq!(k.similarity_log_step(re, rp), 0.0);
+        // A warm start with the spacing a knob takes the file's spacing; without, the config's.
+        let (mut study, _) = problem();
+        let knobs = vec![Knob::MatrixCohesion, Knob::LaminaSpacing];
+        study
+            .raw
+            .calibration
+            .as_mut()
+            .expect("set by problem()")
+            .knobs = Some(knobs);
+        let lab = LabData::load(&study.lab_dir).unwrap();
+        let path = Path::new("calibrated.toml");
+        let (mut file, sha) = CalibratedFile::read(path).unwrap();
+        file.lamination.spacing_mm = 6.0;
+        let mut with = Problem::new(&study, &lab).unwrap();
+        with.start_from(&file, path, &sha).unwrap();
+        assert_eq!(with.base.lamination.spacing_mm, 6.0);
+        study.raw.calibration.as_mut().unwrap().knobs = Some(vec![Knob::MatrixCohesion]);
+        let mut without = Problem::new(&study, &lab).unwrap();
+        without.start_from(&file, path, &sha).unwrap();
+        assert_eq!(
+            without.base.lamination.spacing_mm,
+            study.raw.lamination.spacing_mm
+        );
     }
 
     #[test]
