@@ -1241,8 +1241,9 @@ fn search(
     status(0, &best);
 
     // Similarity steps: every stiffness by the mean modulus error, every strength by the mean
-    // peak error, a length (the lamina spacing) not at all. Exact in the quasi-static, scale-free limit; repeated while it helps (the
-    // second step corrects what the first one's nonlinearity left), at most twice.
+    // peak error, a length (the lamina spacing) not at all. Exact in the quasi-static,
+    // scale-free limit; repeated while it helps (the second step corrects what the first
+    // one's nonlinearity left), at most twice.
     for _ in 0..2 {
         let r = problem.residuals(&best.sims);
         let (re, rp) = ((r[0] + r[1]) / 2.0, (r[2] + r[3] + r[4] + r[5]) / 4.0);

@@ -1172,14 +1172,26 @@ fn calibration_limits(
         out.push(format!(
             "Strength anisotropy: the lab's perpendicular UCS is {lab:.2} times its parallel \
              one; the calibrated model gives {model:.2} on its calibration specimens.{}",
-            if (model / lab).ln().abs() > 0.05 {
-                " The strengths cannot close that gap: in this model both UCS follow the matrix \
-                 cohesion alike and the joints barely enter either, so no strength moves the \
-                 ratio by more than 7% per factor e (measured at the session-21 \
-                 calibration's difference points). The lamina spacing, which the calibration \
-                 does not move, does (README: \"Why no strength reaches the UCS anisotropy\")."
-            } else {
-                ""
+            match (
+                (model / lab).ln().abs() > 0.05,
+                cal.parameters
+                    .iter()
+                    .any(|p| p.name == "lamination.spacing_mm"),
+            ) {
+                (false, _) => "",
+                (true, false) => {
+                    " The strengths cannot close that gap: in this model both UCS follow the \
+                     matrix cohesion alike and the joints barely enter either, so no strength \
+                     moves the ratio by more than 7% per factor e (measured at the session-21 \
+                     calibration's difference points). The lamina spacing, which this \
+                     calibration did not move, does (README: \"Why no strength reaches the \
+                     UCS anisotropy\")."
+                }
+                (true, true) => {
+                    " This calibration moved the lamina spacing, the knob the ratio follows \
+                     (README: \"Why no strength reaches the UCS anisotropy\"), and still \
+                     missed it."
+                }
             }
         ));
     }
@@ -1638,6 +1650,21 @@ mod limits_tests {
         assert!(
             near.contains("Strength anisotropy") && !near.contains("cannot close"),
             "{near}"
+        );
+        // A calibration that moved the spacing and still missed is not told to move it.
+        c.targets[3] = target("UCS perpendicular", 22.57, 21.65);
+        c.parameters.push(CalibratedParameter {
+            name: "lamination.spacing_mm".into(),
+            unit: "mm".into(),
+            initial: 7.5,
+            calibrated: 6.0,
+            lower: None,
+            upper: None,
+        });
+        let moved = text(&c, None);
+        assert!(
+            moved.contains("moved the lamina spacing") && !moved.contains("did not move"),
+            "{moved}"
         );
         // No twin secants (no UCS twin, or a curve without a gauge): nothing measured is said.
         let none = text(&calibration([7.7, 4.5], 3647.0, None), None);
