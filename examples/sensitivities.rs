@@ -3,7 +3,8 @@
 //! again, which on the calibration's own code and cache (`cache/calibration/`, keyed by the
 //! config and the code) runs no simulation. Where the log holds a central-difference pair
 //! around a point (one knob times exp(+h) and exp(-h), the others equal), the column
-//! d ln(target) / d ln(knob) is (ln sim+ - ln sim-) / 2h. Then what a strength step can do:
+//! d ln(target) / d ln(knob) is (ln sim+ - ln sim-) / 2h, as the calibration differences it
+//! (`calibrate::central_jacobian`). Then what a strength step can do:
 //! the singular values of the four peaks' block, and the sensitivity of each anisotropy ratio.
 //!
 //! `cargo run --release --example sensitivities -- CONFIG START LOG`: CONFIG and START as the
@@ -12,8 +13,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicUsize;
 
-use nalgebra::DMatrix;
-use shale_dem::calibrate::{CalibratedFile, Problem, TARGET_NAMES};
+use shale_dem::calibrate::{central_jacobian, CalibratedFile, Evaluation, Problem, TARGET_NAMES};
 use shale_dem::config::Study;
 use shale_dem::data::LabData;
 
@@ -60,30 +60,27 @@ fn main() -> anyhow::Result<()> {
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
     let n = problem.knobs.len();
     for (b, base) in evals.iter().enumerate() {
-        let mut jac = DMatrix::<f64>::zeros(6, n);
-        let mut found = 0;
-        for k in 0..n {
-            let at = |f: f64| {
-                evals.iter().find(|e| {
-                    (0..n).all(|j| {
-                        if j == k {
-                            same(e.values[j], base.values[j] * f)
-                        } else {
-                            same(e.values[j], base.values[j])
-                        }
-                    })
+        // The forward points of every knob, then the backward ones: the order
+        // `calibrate::central_jacobian` differences.
+        let at = |k: usize, f: f64| {
+            evals.iter().find(|e| {
+                (0..n).all(|j| {
+                    let want = base.values[j] * if j == k { f } else { 1.0 };
+                    same(e.values[j], want)
                 })
-            };
-            if let (Some(p), Some(m)) = (at(h.exp()), at((-h).exp())) {
-                for t in 0..6 {
-                    jac[(t, k)] = (p.sims[t].ln() - m.sims[t].ln()) / (2.0 * h);
-                }
-                found += 1;
-            }
-        }
-        if found < n {
-            continue;
-        }
+            })
+        };
+        let pairs: Option<Vec<(&Evaluation, &Evaluation)>> = (0..n)
+            .map(|k| Some((at(k, h.exp())?, at(k, (-h).exp())?)))
+            .collect();
+        let Some(pairs) = pairs else { continue };
+        let diffs: Vec<Evaluation> = pairs
+            .iter()
+            .map(|p| p.0.clone())
+            .chain(pairs.iter().map(|p| p.1.clone()))
+            .collect();
+        let r0 = problem.residuals(&base.sims);
+        let jac = central_jacobian(&problem, &r0, &diffs, h);
         println!(
             "\npoint {b} (objective {:.5}): d ln(target) / d ln(knob), central, h = {h}",
             base.objective
@@ -95,7 +92,7 @@ fn main() -> anyhow::Result<()> {
                 "{:<24} {}   ln(sim/lab) {:+.3}",
                 TARGET_NAMES[t],
                 row.join("  "),
-                (base.sims[t] / targets[t]).ln()
+                r0[t]
             );
         }
         let peaks = jac.rows(2, 4).clone_owned();

@@ -818,7 +818,9 @@ impl Problem {
         self.fitted.iter().filter(|f| **f).count()
     }
 
-    fn residuals(&self, sims: &[f64; 6]) -> DVector<f64> {
+    /// The log residuals ln(sim / target) of six group means, zero for a target this problem
+    /// does not fit, NaN for a failed mean.
+    pub fn residuals(&self, sims: &[f64; 6]) -> DVector<f64> {
         DVector::from_iterator(
             6,
             sims.iter()
@@ -1487,7 +1489,12 @@ fn eval_admitted(
 /// residuals: `score` makes either an infinite objective) leaves a one-sided difference from
 /// `r0`; if both of a knob's points failed, its column stays zero (the knob is held until the
 /// next Jacobian).
-fn central_jacobian(on: &Problem, r0: &DVector<f64>, evals: &[Evaluation], h: f64) -> DMatrix<f64> {
+pub fn central_jacobian(
+    on: &Problem,
+    r0: &DVector<f64>,
+    evals: &[Evaluation],
+    h: f64,
+) -> DMatrix<f64> {
     let n = evals.len() / 2;
     let usable = |e: &Evaluation| e.objective.is_finite().then(|| on.residuals(&e.sims));
     let mut j = DMatrix::zeros(r0.len(), n);
@@ -2402,28 +2409,40 @@ mod tests {
         assert!(matches!(back, SimRecord::Failed { failed } if failed == "unstable"));
     }
 
-    #[test]
-    fn a_warm_start_on_a_knob_subset_keeps_the_previous_stiffnesses() {
+    /// The method-default problem with these knobs, before and after a warm start from
+    /// `file` (the shipped `calibrated.toml`, possibly edited).
+    fn warm_started(knobs: Vec<Knob>, file: &CalibratedFile) -> (Study, Problem, Problem) {
         let (mut study, _) = problem();
         study
             .raw
             .calibration
             .as_mut()
             .expect("set by problem()")
-            .knobs = Some(vec![
-            Knob::MatrixTensile,
-            Knob::MatrixCohesion,
-            Knob::JointTensile,
-            Knob::JointCohesion,
-        ]);
+            .knobs = Some(knobs);
         let lab = LabData::load(&study.lab_dir).unwrap();
-        let mut problem = Problem::new(&study, &lab).unwrap();
+        let before = Problem::new(&study, &lab).unwrap();
+        let mut after = before.clone();
         let path = Path::new("calibrated.toml");
-        let (file, sha) = CalibratedFile::read(path).unwrap();
+        let sha = CalibratedFile::read(path).unwrap().1;
+        after.start_from(file, path, &sha).unwrap();
+        (study, before, after)
+    }
+
+    #[test]
+    fn a_warm_start_on_a_knob_subset_keeps_the_previous_stiffnesses() {
+        let (file, _) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
+        let (_, before, problem) = warm_started(
+            vec![
+                Knob::MatrixTensile,
+                Knob::MatrixCohesion,
+                Knob::JointTensile,
+                Knob::JointCohesion,
+            ],
+            &file,
+        );
         // The config holds Tables 5-6: a modulus 30 times below the calibrated one.
-        assert!(problem.base.matrix.emod_gpa < file.matrix.emod_gpa / 10.0);
-        let friction = problem.base.matrix.friction;
-        problem.start_from(&file, path, &sha).unwrap();
+        assert!(before.base.matrix.emod_gpa < file.matrix.emod_gpa / 10.0);
+        let friction = before.base.matrix.friction;
         // Not moved by this search, but fitted by the previous one: the file's.
         assert_eq!(problem.base.matrix.emod_gpa, file.matrix.emod_gpa);
         assert_eq!(
@@ -2454,24 +2473,11 @@ mod tests {
         assert_eq!(Knob::JointCohesion.similarity_log_step(re, rp), 0.1);
         assert_eq!(k.similarity_log_step(re, rp), 0.0);
         // A warm start with the spacing a knob takes the file's spacing; without, the config's.
-        let (mut study, _) = problem();
-        let knobs = vec![Knob::MatrixCohesion, Knob::LaminaSpacing];
-        study
-            .raw
-            .calibration
-            .as_mut()
-            .expect("set by problem()")
-            .knobs = Some(knobs);
-        let lab = LabData::load(&study.lab_dir).unwrap();
-        let path = Path::new("calibrated.toml");
-        let (mut file, sha) = CalibratedFile::read(path).unwrap();
+        let (mut file, _) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
         file.lamination.spacing_mm = 6.0;
-        let mut with = Problem::new(&study, &lab).unwrap();
-        with.start_from(&file, path, &sha).unwrap();
+        let (_, _, with) = warm_started(vec![Knob::MatrixCohesion, Knob::LaminaSpacing], &file);
         assert_eq!(with.base.lamination.spacing_mm, 6.0);
-        study.raw.calibration.as_mut().unwrap().knobs = Some(vec![Knob::MatrixCohesion]);
-        let mut without = Problem::new(&study, &lab).unwrap();
-        without.start_from(&file, path, &sha).unwrap();
+        let (study, _, without) = warm_started(vec![Knob::MatrixCohesion], &file);
         assert_eq!(
             without.base.lamination.spacing_mm,
             study.raw.lamination.spacing_mm

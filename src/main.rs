@@ -335,7 +335,14 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 }
                 // One serial engine per seed, the seeds in parallel: the same numbers at any
                 // thread count.
-                let runs: Vec<(f64, usize, f64, u64, CrackCounts)> = seeds
+                struct Run {
+                    peak: f64,
+                    particles: usize,
+                    wall_s: f64,
+                    steps: u64,
+                    cracks: CrackCounts,
+                }
+                let runs: Vec<Run> = seeds
                     .par_iter()
                     .map(|&seed| {
                         let (o, _) = simulate(&study, kind, angle, !no_lamination, seed, |_| {})?;
@@ -344,10 +351,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                             (_, Some(p)) => (p.peak_force / 1e3, p.steps, p.cracks),
                             _ => (f64::NAN, 0, CrackCounts::default()),
                         };
-                        Ok((peak, o.specimen.particles, o.wall_s, steps, cracks))
+                        Ok(Run {
+                            peak,
+                            particles: o.specimen.particles,
+                            wall_s: o.wall_s,
+                            steps,
+                            cracks,
+                        })
                     })
                     .collect::<anyhow::Result<_>>()?;
-                let peaks: Vec<f64> = runs.iter().map(|r| r.0).collect();
+                let peaks: Vec<f64> = runs.iter().map(|r| r.peak).collect();
                 let mean = peaks.iter().sum::<f64>() / peaks.len() as f64;
                 let line = shale_dem::studies::SweepLine {
                     test: if kind == TestKind::Ucs { "ucs" } else { "pl" }.into(),
@@ -360,10 +373,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     mean_peak: mean,
                     unit: if kind == TestKind::Ucs { "MPa" } else { "kN" }.into(),
                     relative_change_from_previous: previous.map(|p| (mean - p) / p),
-                    particles: runs.iter().map(|r| r.1).collect(),
-                    wall_s: runs.iter().map(|r| r.2).sum(),
-                    steps: runs.iter().map(|r| r.3).collect(),
-                    cracks: runs.iter().map(|r| r.4).collect(),
+                    particles: runs.iter().map(|r| r.particles).collect(),
+                    wall_s: runs.iter().map(|r| r.wall_s).sum(),
+                    steps: runs.iter().map(|r| r.steps).collect(),
+                    cracks: runs.iter().map(|r| r.cracks).collect(),
                     config_sha256: base.config_sha256.clone(),
                     git_commit: shale_dem::simulate::GIT_COMMIT.to_string(),
                 };

@@ -1176,7 +1176,7 @@ fn calibration_limits(
                 (model / lab).ln().abs() > 0.05,
                 cal.parameters
                     .iter()
-                    .any(|p| p.name == "lamination.spacing_mm"),
+                    .any(|p| p.name == crate::calibrate::Knob::LaminaSpacing.name()),
             ) {
                 (false, _) => "",
                 (true, false) => {
