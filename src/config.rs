@@ -128,6 +128,10 @@ pub struct RawLamination {
     pub spacing_mm: f64,
     #[serde(default)]
     pub offset_mm: f64,
+    /// Each specimen's planes at a position drawn from its seed (uniform over one spacing);
+    /// `offset_mm` is then not used.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub random_offset: bool,
     pub kn_gpa_per_m: f64,
     pub ks_gpa_per_m: f64,
     pub tensile_mpa: f64,
@@ -362,6 +366,7 @@ impl Study {
                 spacing: l.spacing_mm * 1e-3,
                 angle_to_load: 0.0,
                 offset: l.offset_mm * 1e-3,
+                random_offset: l.random_offset,
                 joint: SmoothJointParams {
                     kn: l.kn_gpa_per_m * 1e9,
                     ks: l.ks_gpa_per_m * 1e9,

@@ -224,9 +224,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// kind, loaders.
 pub fn picture(study: &Study, world: &World, o: &Outcome) -> String {
     let planes = if o.specimen.laminated {
-        study.lamination.map(|mut l| {
-            l.angle_to_load = o.angle_to_load_deg.to_radians();
-            l.planes()
+        study.lamination.map(|l| {
+            l.for_specimen(o.angle_to_load_deg, o.specimen.seed)
+                .planes()
         })
     } else {
         None

@@ -29,6 +29,10 @@ pub struct SpecimenReport {
     pub laminated: bool,
     pub width: f64,
     pub height: f64,
+    /// Position of one lamination plane along the planes' normal from the origin (m), when
+    /// laminated: the configured offset, or the specimen's own draw (`random_offset`).
+    #[serde(default)]
+    pub lamination_offset: Option<f64>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -126,11 +130,7 @@ pub fn build(
     };
     let (mut w, genesis, hash, from_cache) = packing(&g, study.sim, cache)?;
     let lamination = if laminated {
-        study.lamination.map(|mut l| {
-            l.angle_to_load = angle_deg.to_radians();
-            // Planes through the specimen centre's neighbourhood, offset as configured.
-            l
-        })
+        study.lamination.map(|l| l.for_specimen(angle_deg, seed))
     } else {
         None
     };
@@ -158,6 +158,7 @@ pub fn build(
         laminated: lamination.is_some(),
         width: size[0],
         height: size[1],
+        lamination_offset: lamination.map(|l| l.offset),
     };
     Ok((w, report))
 }

@@ -8,7 +8,12 @@ use crate::dem::models::{
     SmoothJoint, SmoothJointParams,
 };
 use crate::dem::{Law, Materials, NewContactRule, World};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+
+/// The ChaCha stream of a specimen's seed that places its lamination (the genesis uses 0).
+const OFFSET_STREAM: u64 = 0x1a;
 
 /// The bonded model of the rock between laminae.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -53,10 +58,28 @@ pub struct Lamination {
     pub angle_to_load: f64,
     /// Position of one plane along the plane normal, measured from the origin (m).
     pub offset: f64,
+    /// Each specimen's planes at their own position: `offset` is replaced by a uniform draw
+    /// in [0, spacing) from the specimen's seed ([`Lamination::for_specimen`]), as a lab
+    /// lump's laminae lie anywhere relative to the loading points.
+    #[serde(default)]
+    pub random_offset: bool,
     pub joint: SmoothJointParams,
 }
 
 impl Lamination {
+    /// The lamination of one specimen: the planes at `angle_deg` to the loading axis and, with
+    /// `random_offset`, at the position drawn from the specimen's `seed` (its own stream of the
+    /// seed, so the packing's draws are untouched).
+    pub fn for_specimen(mut self, angle_deg: f64, seed: u64) -> Lamination {
+        self.angle_to_load = angle_deg.to_radians();
+        if self.random_offset {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(OFFSET_STREAM);
+            self.offset = self.spacing * rng.random::<f64>();
+        }
+        self
+    }
+
     pub fn planes(&self) -> JointPlanes {
         JointPlanes::at_angle(
             std::f64::consts::FRAC_PI_2 - self.angle_to_load,
@@ -194,5 +217,51 @@ pub fn parallel_bond_like(f: &FlatJointParams) -> ParallelBondParams {
             kratio: f.kratio,
             friction: f.friction,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn family(random_offset: bool) -> Lamination {
+        Lamination {
+            spacing: 7.5e-3,
+            angle_to_load: 0.0,
+            offset: 1e-3,
+            random_offset,
+            joint: paper_smooth_joint(),
+        }
+    }
+
+    #[test]
+    fn a_fixed_family_keeps_its_offset_and_takes_the_angle() {
+        let l = family(false).for_specimen(90.0, 5);
+        assert_eq!(l.offset, 1e-3);
+        assert!((l.angle_to_load - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    }
+
+    /// The drawn positions are the seed's alone and uniform over one spacing: the
+    /// Kolmogorov-Smirnov distance of 400 seeds' draws from the uniform law is below its 1%
+    /// critical value, 1.63 / sqrt(400) = 0.0815.
+    #[test]
+    fn random_offsets_are_the_seeds_own_and_uniform_over_one_spacing() {
+        let l = family(true);
+        assert_eq!(
+            l.for_specimen(0.0, 9).offset,
+            l.for_specimen(90.0, 9).offset
+        );
+        let mut u: Vec<f64> = (0..400u64)
+            .map(|seed| l.for_specimen(0.0, seed).offset / l.spacing)
+            .collect();
+        assert!(u.iter().all(|x| (0.0..1.0).contains(x)));
+        u.sort_by(f64::total_cmp);
+        let n = u.len() as f64;
+        let ks = u
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| (x - k as f64 / n).max((k + 1) as f64 / n - x))
+            .fold(0.0, f64::max);
+        assert!(ks < 1.63 / n.sqrt(), "KS distance {ks}");
     }
 }

@@ -168,38 +168,66 @@ fn point_load_blocks_have_whole_faces() {
     );
 }
 
+/// Checked at fixed plane positions and at each specimen's own (`random_offset`), from the
+/// offset the specimen reports.
 #[test]
 fn smooth_joints_go_exactly_to_contacts_that_cross_a_plane() {
-    let s = study("lamination");
-    for angle in [0.0f64, 30.0, 90.0] {
-        let (w, _) = build(&s, [0.03, 0.05], angle, true, 3, true).unwrap();
-        let lam = s.lamination.unwrap();
-        // The plane family, recomputed here: traces at (90 - angle) deg from the x axis.
-        let trace = (90.0 - angle).to_radians();
-        let n = [-trace.sin(), trace.cos()];
-        let layer = |x: f64, y: f64| ((n[0] * x + n[1] * y - lam.offset) / lam.spacing).floor();
-        let (mut joints, mut matrix) = (0, 0);
-        for c in &w.contacts {
-            let (i, j) = (c.i as usize, c.j as usize);
-            let p = &w.particles;
-            let crosses = layer(p.x[i], p.y[i]) != layer(p.x[j], p.y[j]);
-            match c.law {
-                Law::SmoothJoint(_) => {
-                    assert!(crosses, "smooth joint on a non-crossing contact");
-                    joints += 1;
-                }
-                Law::FlatJoint(_) | Law::ParallelBond(_) => {
-                    assert!(!crosses, "matrix bond across a lamination plane");
-                    matrix += 1;
-                }
-                Law::Linear(_) => assert!(!crosses, "linear contact across a plane"),
+    let fixed = study("lamination");
+    let random = edited(&fixed, |raw| raw.lamination.random_offset = true);
+    let spacing = fixed.lamination.unwrap().spacing;
+    let mut drawn = Vec::new();
+    for (s, seed) in [(&fixed, 3), (&random, 3), (&random, 4)] {
+        for angle in [0.0f64, 30.0, 90.0] {
+            let (w, rep) = build(s, [0.03, 0.05], angle, true, seed, true).unwrap();
+            let offset = rep
+                .lamination_offset
+                .expect("a laminated specimen reports its planes");
+            if s.lamination.unwrap().random_offset {
+                drawn.push((seed, offset));
+            } else {
+                assert_eq!(offset, s.lamination.unwrap().offset);
             }
+            assert_joints_cross(&w, angle, offset, spacing);
         }
-        assert!(
-            joints > 0 && matrix > 0,
-            "angle {angle}: {joints} joints, {matrix} matrix"
-        );
     }
+    // Each seed draws one position for all its angles, inside one spacing; two seeds differ.
+    assert!(
+        drawn.iter().all(|&(_, o)| (0.0..spacing).contains(&o)),
+        "{drawn:?}"
+    );
+    for pair in drawn.windows(2) {
+        assert_eq!(pair[0].0 == pair[1].0, pair[0].1 == pair[1].1, "{drawn:?}");
+    }
+}
+
+/// Every smooth joint of `w` crosses a plane of the family at `angle` (deg) to the loading
+/// axis, `offset` and `spacing` (m), recomputed here, and no other contact does.
+fn assert_joints_cross(w: &World, angle: f64, offset: f64, spacing: f64) {
+    // Traces at (90 - angle) deg from the x axis.
+    let trace = (90.0 - angle).to_radians();
+    let n = [-trace.sin(), trace.cos()];
+    let layer = |x: f64, y: f64| ((n[0] * x + n[1] * y - offset) / spacing).floor();
+    let (mut joints, mut matrix) = (0, 0);
+    for c in &w.contacts {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let p = &w.particles;
+        let crosses = layer(p.x[i], p.y[i]) != layer(p.x[j], p.y[j]);
+        match c.law {
+            Law::SmoothJoint(_) => {
+                assert!(crosses, "smooth joint on a non-crossing contact");
+                joints += 1;
+            }
+            Law::FlatJoint(_) | Law::ParallelBond(_) => {
+                assert!(!crosses, "matrix bond across a lamination plane");
+                matrix += 1;
+            }
+            Law::Linear(_) => assert!(!crosses, "linear contact across a plane"),
+        }
+    }
+    assert!(
+        joints > 0 && matrix > 0,
+        "angle {angle}, offset {offset}: {joints} joints, {matrix} matrix"
+    );
 }
 
 #[test]
