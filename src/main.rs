@@ -199,7 +199,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 "UCS R2 {:.3} (paper 0.99), point load R2 {:.3}; {} twins ({} resumed), {:.0} s -> {}",
                 input.stats.ucs.r2,
                 input.stats.point_load.r2,
-                run.twins.len(),
+                run.simulations,
                 run.resumed,
                 run.wall_s,
                 dir.join("index.html").display()

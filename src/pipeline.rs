@@ -59,6 +59,9 @@ pub struct StudyRun {
     /// Rock-level calibrated prediction and specimen-level fit, when calibration is on.
     pub calibrated: Option<Calibrated>,
     pub wall_s: f64,
+    /// Simulated twins of every protocol, and how many of them were read back from the twin
+    /// cache of an earlier run (same configuration and code) instead of run.
+    pub simulations: usize,
     pub resumed: usize,
 }
 
@@ -360,6 +363,7 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
     let findings = audit(&lab);
     let jobs = plan(study, &lab);
     let (twins, mut resumed) = run_twins(study, &jobs, bars)?;
+    let mut simulations = twins.len();
     let settings = study.raw.calibration.clone().unwrap_or_default();
     let file = match settings.mode.as_str() {
         "off" => None,
@@ -384,6 +388,7 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
             let fit = closest_trials(&lab, &fit1, &fit2);
             let (loo, r4) = run_twins(&cal, &loo_jobs(&fit), bars)?;
             resumed += r1 + r2 + r3 + r4;
+            simulations += rock.len() + fit1.len() + fit2.len() + loo.len();
             Some(Calibrated {
                 file,
                 study: cal,
@@ -399,6 +404,7 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
         twins,
         calibrated,
         wall_s: t0.elapsed().as_secs_f64(),
+        simulations,
         resumed,
     })
 }
@@ -1436,6 +1442,8 @@ pub fn report_input(
             seed: study.seed,
             code_version: crate::simulate::CODE_VERSION.to_string(),
             wall_time_s: run.wall_s,
+            simulations: run.simulations,
+            resumed: run.resumed,
             created: created_now(),
         },
         ucs: top_ucs,

@@ -151,6 +151,8 @@ fn fixture_input() -> ReportInput {
             seed: 1,
             code_version: env!("CARGO_PKG_VERSION").to_string(),
             wall_time_s: 4321.0,
+            simulations: 124,
+            resumed: 0,
             created: "test fixture".to_string(),
         },
         stats: StudyStats::compute(&ucs, &point_load).expect("fixture statistics"),

@@ -671,6 +671,25 @@ fn protocols_view(input: &ReportInput, figures: &[ProtocolFigure]) -> Option<Pro
 }
 
 /// The sections of the page, in order, with the titles of the table of contents.
+/// The run's wall time, and what it does not include: twins read back from the cache of an
+/// earlier run were not simulated in it.
+fn wall_time(p: &crate::report::model::Provenance) -> String {
+    let t = duration(p.wall_time_s);
+    match (p.simulations, p.resumed) {
+        (0, _) => t,
+        (n, 0) => format!("{t} ({n} simulations, all run)"),
+        (n, r) if r == n => format!(
+            "{t} (all {n} simulations read back from the twin cache of an earlier run with \
+             the same configuration and code: this is the time to read them, not to run them)"
+        ),
+        (n, r) => format!(
+            "{t} ({} of {n} simulations run; {r} read back from the twin cache of an earlier \
+             run with the same configuration and code)",
+            n - r
+        ),
+    }
+}
+
 fn sections(input: &ReportInput) -> Vec<TocEntry> {
     let mut toc = Vec::new();
     let mut add = |id, title| toc.push(TocEntry { id, title });
@@ -721,7 +740,7 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
         },
         KeyValue {
             key: "Wall time",
-            value: duration(p.wall_time_s),
+            value: wall_time(p),
             mono: false,
         },
         KeyValue {

@@ -54,6 +54,13 @@ pub struct Provenance {
     pub code_version: String,
     /// Wall time of the run, s.
     pub wall_time_s: f64,
+    /// Simulated twins behind the report, and how many were read back from the twin cache of
+    /// an earlier run with the same configuration and code (their wall time is not in
+    /// `wall_time_s`).
+    #[serde(default)]
+    pub simulations: usize,
+    #[serde(default)]
+    pub resumed: usize,
     /// When the run finished, as text (ISO 8601 expected, shown as given).
     pub created: String,
 }

@@ -310,6 +310,8 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
         ("seed", p.seed.to_string()),
         ("code_version", p.code_version.clone()),
         ("wall_time_s", csv_num(p.wall_time_s)),
+        ("simulations", p.simulations.to_string()),
+        ("resumed_from_cache", p.resumed.to_string()),
         ("created", p.created.clone()),
     ] {
         pv.push(vec![s(k), v]);

@@ -150,6 +150,8 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
             seed: 42,
             code_version: env!("CARGO_PKG_VERSION").to_string(),
             wall_time_s: 83.5,
+            simulations: 124,
+            resumed: 0,
             created: "2025-01-01T00:00:00Z (test fixture)".to_string(),
         },
         paper: PaperNumbers::from_lab(&lab).expect("Table 8 stats"),
@@ -433,6 +435,23 @@ fn numbers_come_from_the_input() {
     assert!(b.contains(">31.25<") && !b.contains(">23.67<"));
     assert!(b.contains(&format!("{:.3}", b_input.stats.ucs.r2)));
     assert_ne!(a, b);
+}
+
+/// The wall time says when the twins were not run in this run but read back from the cache.
+#[test]
+fn the_wall_time_says_how_many_twins_were_read_back_from_the_cache() {
+    let index = |resumed: usize| {
+        let mut input = fixture(false);
+        input.provenance.resumed = resumed;
+        let files = render_files(&input).expect("render");
+        let f = files.into_iter().find(|f| f.path == Path::new(INDEX_FILE));
+        String::from_utf8(f.expect("index").bytes).expect("utf-8")
+    };
+    assert!(index(0).contains("(124 simulations, all run)"));
+    assert!(index(24).contains("100 of 124 simulations run; 24 read back from the twin cache"));
+    let all = index(124);
+    assert!(all.contains("all 124 simulations read back from the twin cache"));
+    assert!(!all.contains("all run"));
 }
 
 #[test]
