@@ -743,10 +743,11 @@ pub fn discrepancy(
         })
         .sum();
     if let Some(l) = &study.lamination {
+        let placement = plane_placement(l);
         out.push(format!(
             "Resolution: with laminae {:.1} mm apart and discs {:.2}-{:.2} mm across, {:.0}% of \
              all bonds are smooth joints, so the joints' strengths ({:.3} MPa tension, {:.2} MPa \
-             shear) govern both tests.",
+             shear) govern both tests. {placement}",
             l.spacing * 1e3,
             2.0 * study.rmin * 1e3,
             2.0 * study.rmin * study.radius_ratio * 1e3,
@@ -1332,6 +1333,23 @@ fn rock_secants(rock: &[Twin]) -> Option<([f64; 2], [f64; 2], usize)> {
     (n > 0).then(|| (at(0.1), at(0.5), n))
 }
 
+/// Where the lamination planes lie, in words: per specimen, or the same in every specimen.
+fn plane_placement(l: &crate::specimen::Lamination) -> String {
+    if l.random_offset {
+        "Each specimen's planes lie at a position drawn from its own seed, uniform over one \
+         spacing, as a lab specimen's laminae lie anywhere relative to its loading points."
+            .to_string()
+    } else {
+        format!(
+            "The planes lie at the same position in every specimen ({:.2} mm along their \
+             normal from its corner): in the point load the nearest plane is then as far \
+             from the loading axis in every block, which biases the parallel force (README, \
+             lamination position).",
+            l.offset * 1e3
+        )
+    }
+}
+
 /// How many mean disc diameters a lamina is thick; below about 4 a lamina is a column of one or
 /// two discs and the parallel strength depends on the resolution (see the README's resolution
 /// study, where the parallel UCS roughly doubles with each doubling of the disc count).
@@ -1564,6 +1582,27 @@ mod fit_tests {
 #[cfg(test)]
 mod limits_tests {
     use super::calibration_limits;
+
+    /// The report says where the planes lie: per specimen, or at the one position it names.
+    #[test]
+    fn the_limits_say_where_the_lamination_planes_lie() {
+        let mut l = crate::specimen::Lamination {
+            spacing: 7.5e-3,
+            angle_to_load: 0.0,
+            offset: 2.5e-3,
+            random_offset: true,
+            joint: crate::specimen::lamination::paper_smooth_joint(),
+        };
+        let random = super::plane_placement(&l);
+        assert!(random.contains("drawn from its own seed"), "{random}");
+        l.random_offset = false;
+        let fixed = super::plane_placement(&l);
+        assert!(
+            fixed.contains("same position in every specimen (2.50 mm")
+                && fixed.contains("biases the parallel force"),
+            "{fixed}"
+        );
+    }
     use crate::report::model::{CalibratedParameter, Calibration, CalibrationTarget};
 
     /// A target within 5% (the unit is not read by the limits).

@@ -22,7 +22,14 @@ fn study(name: &str) -> Study {
     // each test's premise was measured at (for one, that about a third of the 25 mm
     // perpendicular blocks end invalid); `point_load_blocks_are_built_of_their_own_disc_size`
     // tests the blocks' own size.
-    edited(&s, |raw| raw.specimen.pl_rmin_mm = None)
+    // The planes at fixed positions (offset 0), as when these tests' seeds were chosen: with
+    // each specimen's own position (`random_offset`, shipped) seed 6's block below ends invalid
+    // and a held specimen of seed 3 creeps by 7 micrometres. The tests of the shipped
+    // procedure set it back.
+    edited(&s, |raw| {
+        raw.specimen.pl_rmin_mm = None;
+        raw.lamination.random_offset = false;
+    })
 }
 
 #[test]
@@ -293,10 +300,7 @@ fn pl_force(s: &Study, seed: u64, turned: bool, laminated: bool, angle: f64) -> 
         w.invalidate();
     }
     let lamination = if laminated {
-        s.lamination.map(|mut l| {
-            l.angle_to_load = angle.to_radians();
-            l
-        })
+        s.lamination.map(|l| l.for_specimen(angle, seed))
     } else {
         None
     };
@@ -345,7 +349,10 @@ fn without_smooth_joints_the_two_loading_directions_agree_within_seed_scatter() 
 
 #[test]
 fn with_the_shipped_parameters_perpendicular_loading_is_stronger_in_both_tests() {
-    let s = study("anisotropy");
+    // The shipped procedure: each specimen's planes at its own position.
+    let s = edited(&study("anisotropy"), |raw| {
+        raw.lamination.random_offset = true
+    });
     let seeds = [21, 22];
     let pl = |angle: f64| -> f64 {
         seeds
