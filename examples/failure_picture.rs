@@ -48,6 +48,7 @@ fn main() -> anyhow::Result<()> {
         spacing: 6e-3,
         angle_to_load: 45f64.to_radians(),
         offset: 0.0,
+        random_offset: false,
         joint: paper_smooth_joint(),
     };
     let bonds = bond(
