@@ -225,8 +225,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 pub fn picture(study: &Study, world: &World, o: &Outcome) -> String {
     let planes = if o.specimen.laminated {
         study.lamination.map(|l| {
-            l.for_specimen(o.angle_to_load_deg, o.specimen.seed)
-                .planes()
+            let mut l = l.for_specimen(o.angle_to_load_deg, o.specimen.seed);
+            // The position the specimen was built with, as it recorded it.
+            l.offset = o.specimen.lamination_offset.unwrap_or(l.offset);
+            l.planes()
         })
     } else {
         None

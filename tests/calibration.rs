@@ -33,8 +33,8 @@ fn small_truth() -> (RawConfig, PathBuf) {
     // spacing (7.5 mm) leaves two or three planes in a 20 mm block, too few for the joint
     // knobs to be identified on one seed.
     raw.lamination.spacing_mm = 2.5;
-    // The planes at fixed positions, as when this test was measured (the shipped config draws
-    // each specimen's own: `random_offset`).
+    // The planes at fixed positions, as when this test was measured, whatever the shipped
+    // config's `random_offset` says.
     raw.lamination.random_offset = false;
     // The test checks the method on its own frozen settings, not the shipped defaults: with
     // the point load at 0.0025 m/s (tried as the default) the recovery of matrix cohesion (the

@@ -23,9 +23,9 @@ fn study(name: &str) -> Study {
     // perpendicular blocks end invalid); `point_load_blocks_are_built_of_their_own_disc_size`
     // tests the blocks' own size.
     // The planes at fixed positions (offset 0), as when these tests' seeds were chosen: with
-    // each specimen's own position (`random_offset`, shipped) seed 6's block below ends invalid
-    // and a held specimen of seed 3 creeps by 7 micrometres. The tests of the shipped
-    // procedure set it back.
+    // each specimen's own position (`random_offset`, the candidate procedure, not shipped)
+    // seed 6's block below ends invalid and a held specimen of seed 3 creeps by 7 micrometres.
+    // The tests that exercise random positions set it themselves.
     edited(&s, |raw| {
         raw.specimen.pl_rmin_mm = None;
         raw.lamination.random_offset = false;
@@ -349,7 +349,8 @@ fn without_smooth_joints_the_two_loading_directions_agree_within_seed_scatter() 
 
 #[test]
 fn with_the_shipped_parameters_perpendicular_loading_is_stronger_in_both_tests() {
-    // The shipped procedure: each specimen's planes at its own position.
+    // Each specimen's planes at its own position (the candidate procedure: README, lamination
+    // position); the anisotropy holds with it too.
     let s = edited(&study("anisotropy"), |raw| {
         raw.lamination.random_offset = true
     });
