@@ -223,11 +223,6 @@ fn record(
     }
 }
 
-#[inline(always)]
-fn sign(v: f64) -> f64 {
-    ((v > 0.0) as i32 - (v < 0.0) as i32) as f64
-}
-
 /// Mutable views of one range of particles for the integrator.
 struct IntegrateChunk<'a> {
     start: usize,
@@ -257,42 +252,76 @@ struct IntegrateInputs<'a> {
     half_skin2: f64,
 }
 
+/// `sign(v)` as a select (0 for 0 and NaN), so that loops over it vectorize.
+#[inline(always)]
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// One damped velocity update `v + (f - alpha*|f|*sign(v)) * scale * dt`, or `v` where the
+/// degree of freedom is fixed: the same arithmetic for every element, so the loop vectorizes.
+#[inline(always)]
+fn damped(v: f64, f: f64, alpha: f64, scale: f64, dt: f64, free: bool) -> f64 {
+    let nv = v + (f - alpha * f.abs() * sign(v)) * scale * dt;
+    if free {
+        nv
+    } else {
+        v
+    }
+}
+
 /// Integrates one chunk. Returns (first unstable particle, whether any moved past half the skin).
+/// Velocities first, then the stability check, then positions: each pass a branch-free loop
+/// over the chunk's arrays. A chunk with an unstable particle moves none of its particles (the
+/// step fails and the world is not stepped on).
 fn integrate_chunk(c: IntegrateChunk<'_>, inp: &IntegrateInputs<'_>) -> (Option<usize>, bool) {
     let dt = inp.dt;
-    let mut far = false;
-    for k in 0..c.x.len() {
-        let i = c.start + k;
-        let fixity = inp.fixity[i];
-        let inv_m = inp.inv_scale / inp.mass[i];
-        if fixity & fix::X == 0 {
-            let f = inp.fx[i];
-            let v = c.vx[k];
-            c.vx[k] = v + (f - inp.alpha * f.abs() * sign(v)) * inv_m * dt;
-        }
-        if fixity & fix::Y == 0 {
-            let f = inp.fy[i];
-            let v = c.vy[k];
-            c.vy[k] = v + (f - inp.alpha * f.abs() * sign(v)) * inv_m * dt;
-        }
-        if fixity & fix::ROT == 0 {
-            let m = inp.mz[i];
-            let w = c.omega[k];
-            c.omega[k] =
-                w + (m - inp.alpha * m.abs() * sign(w)) * inp.inv_scale / inp.inertia[i] * dt;
-        }
-        let (vx, vy) = (c.vx[k], c.vy[k]);
-        let step2 = (vx * vx + vy * vy) * dt * dt;
-        let r = inp.radius[i];
+    let n = c.x.len();
+    let r = c.start..c.start + n;
+    let (fx, fy, mz) = (&inp.fx[r.clone()], &inp.fy[r.clone()], &inp.mz[r.clone()]);
+    let (mass, inertia) = (&inp.mass[r.clone()], &inp.inertia[r.clone()]);
+    let (radius, fixity) = (&inp.radius[r.clone()], &inp.fixity[r.clone()]);
+    let (x_ref, y_ref) = (&inp.x_ref[r.clone()], &inp.y_ref[r]);
+    let (vx, vy, omega) = (&mut c.vx[..n], &mut c.vy[..n], &mut c.omega[..n]);
+    let (alpha, inv_scale) = (inp.alpha, inp.inv_scale);
+    for k in 0..n {
+        let inv_m = inv_scale / mass[k];
+        let fix = fixity[k];
+        vx[k] = damped(vx[k], fx[k], alpha, inv_m, dt, fix & fix::X == 0);
+        vy[k] = damped(vy[k], fy[k], alpha, inv_m, dt, fix & fix::Y == 0);
+        // (m - alpha*|m|*sign(w)) * inv_scale / inertia * dt, in that order.
+        let w = omega[k];
+        let nw = w + (mz[k] - alpha * mz[k].abs() * sign(w)) * inv_scale / inertia[k] * dt;
+        omega[k] = if fix & fix::ROT == 0 { nw } else { w };
+    }
+    let mut bad = false;
+    for k in 0..n {
+        let step2 = (vx[k] * vx[k] + vy[k] * vy[k]) * dt * dt;
+        let r = radius[k];
         // Written so that NaN fails the test.
-        if !(step2 <= inp.max_frac2 * r * r) || !c.omega[k].is_finite() {
-            return (Some(i), far);
-        }
-        c.x[k] += vx * dt;
-        c.y[k] += vy * dt;
-        c.theta[k] += c.omega[k] * dt;
-        let ddx = c.x[k] - inp.x_ref[i];
-        let ddy = c.y[k] - inp.y_ref[i];
+        bad |= !(step2 <= inp.max_frac2 * r * r) | !omega[k].is_finite();
+    }
+    if bad {
+        let first = (0..n).find(|&k| {
+            let step2 = (vx[k] * vx[k] + vy[k] * vy[k]) * dt * dt;
+            !(step2 <= inp.max_frac2 * radius[k] * radius[k]) || !omega[k].is_finite()
+        });
+        return (first.map(|k| c.start + k), false);
+    }
+    let (x, y, theta) = (&mut c.x[..n], &mut c.y[..n], &mut c.theta[..n]);
+    let mut far = false;
+    for k in 0..n {
+        x[k] += vx[k] * dt;
+        y[k] += vy[k] * dt;
+        theta[k] += omega[k] * dt;
+        let ddx = x[k] - x_ref[k];
+        let ddy = y[k] - y_ref[k];
         far |= ddx * ddx + ddy * ddy > inp.half_skin2;
     }
     (None, far)

@@ -168,17 +168,35 @@ impl FlatJoint {
         mat: &FlatJointMaterial,
         breaks: &mut BreakList,
     ) -> (ContactForce, bool) {
+        // One body per element count, so that the element loop is unrolled; each does the
+        // same arithmetic in the same order.
+        match self.elements {
+            1 => self.force_n::<1>(k, mat, breaks),
+            2 => self.force_n::<2>(k, mat, breaks),
+            3 => self.force_n::<3>(k, mat, breaks),
+            _ => self.force_n::<4>(k, mat, breaks),
+        }
+    }
+
+    #[inline(always)]
+    fn force_n<const N: usize>(
+        &mut self,
+        k: &Kinematics,
+        mat: &FlatJointMaterial,
+        breaks: &mut BreakList,
+    ) -> (ContactForce, bool) {
         let p = &mat.params;
         let (tensile, cohesion, mu, tan_phi) = (p.tensile, p.cohesion, p.friction, mat.tan_phi);
         let u = k.overlap - self.u0;
         let th = k.theta_rel - self.theta0;
-        let le = self.element_length();
+        // `element_length` with the count known.
+        let le = 2.0 * self.rb / N as f64;
         let ae = le * mat.thickness;
         let kt = self.kn * mat.thickness;
         let ks_ae = self.ks * ae;
         let (mut fn_tot, mut fs_tot, mut m_tot) = (0.0, 0.0, 0.0);
         let mut active = false;
-        for e in 0..self.elements as usize {
+        for e in 0..N {
             let a = -self.rb + e as f64 * le;
             let b = a + le;
             let mut fs = self.fs[e] - ks_ae * k.dus;
