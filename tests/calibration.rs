@@ -64,10 +64,13 @@ fn small_truth() -> (RawConfig, PathBuf) {
 /// within 2.1% and the strengths are not within 5%: the search ends at objective 0.0010 (every
 /// target within 2.6%) with the matrix cohesion +11.0% and the joint tensile strength -3.7%;
 /// with three specimens per test at 0.0027 with +12.3% and -6.9% (the modulus -0.4%, the
-/// joint stiffness +0.5%). The two strengths trade along a valley of the objective that the
-/// peaks' chaotic scatter (a few per cent between nearby parameter points) does not let the
-/// search resolve, and more specimens did not narrow it. The bound on the strengths is 15%:
-/// what is measured, not what the issue asks (5%; README, calibration).
+/// joint stiffness +0.5%). Measured in session 24 (`studies/recovery-noise-s24/`): the
+/// targets, one realization of the truth's specimens, lie off the response surface of the
+/// nearby points by +7.8% (perpendicular UCS) and +11.0% (perpendicular point load), 2.2 and
+/// 1.8 times the scatter between nearby points; the surface meets them at a cohesion +13.8%,
+/// a joint tensile strength -4.3%. That scatter gives the strengths standard errors of 5.3%
+/// and 7.1% on two specimens per test. The bound on the strengths is 15%: what is measured,
+/// not what the issue asks (5%; README, calibration).
 #[test]
 fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthetic_targets() {
     recovers(2, None, 4);
