@@ -147,6 +147,15 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         ..probe
     };
     let out = calibrate(&problem, &bar).unwrap();
+    // The search's every point, for `studies/recovery-noise-s24/regress.py`.
+    if let Some(path) = std::env::var_os("SHALE_DEM_RECOVERY_OUT") {
+        let record = serde_json::json!({
+            "truth": true_values,
+            "targets": problem.targets.values,
+            "outcome": out,
+        });
+        std::fs::write(&path, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+    }
     // Shown with --nocapture: what the README quotes.
     eprintln!(
         "objective {:.5}, history {:?}",
