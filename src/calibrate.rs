@@ -1043,6 +1043,11 @@ pub struct Outcome {
     /// [`Problem::mapped`]); `None`: one stage, or the coarse targets scaled by size alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coarse_map: Option<[f64; 6]>,
+    /// How precisely the points evaluated locate the best one ([`search_precision`], within
+    /// twice the difference step); `None` for a two-stage search (its coarse points ran on
+    /// other specimens) or too few points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision: Option<SearchPrecision>,
 }
 
 /// What one stage of the search ends with.
@@ -1176,10 +1181,15 @@ pub fn calibrate(problem: &Problem, bar: &ProgressBar) -> anyhow::Result<Outcome
         ),
         None => (initial, 0, stop),
     };
+    let precision = match problem.coarse_scale {
+        None => search_precision(problem, &trace, &best, 2.0 * problem.difference_step),
+        Some(_) => None,
+    };
     Ok(Outcome {
         knobs: problem.knobs.clone(),
         initial,
         best,
+        precision,
         history,
         coarse_iterations,
         stiffness_iterations,
@@ -1510,6 +1520,129 @@ pub fn central_jacobian(
     j
 }
 
+/// How precisely a search's own points locate its optimum. Every fitted target's log is fitted
+/// by least squares as a linear function of the knobs' logs over the distinct points evaluated
+/// within `radius` (in the log of every knob) of the best one: a local response surface. Its
+/// residual scatter is the noise between nearby points (the peaks' chaotic dependence on the
+/// parameters, on the same specimens), which no step can resolve; propagated through the
+/// surface's sensitivities into the least-squares solution it gives each knob a standard
+/// error. This is the precision of the search on its specimens, not the uncertainty from the
+/// choice of specimens or from the lab means' own scatter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SearchPrecision {
+    /// Distinct points the surface was fitted to.
+    pub points: usize,
+    /// Their largest distance from the best point allowed, in the log of any knob.
+    pub radius: f64,
+    /// SD of each target's log about the surface (NaN for a target not fitted).
+    pub target_noise: [f64; 6],
+    /// Standard error of each knob's log (about its relative standard error), in knob order.
+    pub knob_se: Vec<f64>,
+}
+
+/// The [`SearchPrecision`] of `best` from the evaluated points `trace` (every knob's value in
+/// `problem.knobs` order). `None` when fewer than `knobs + 3` usable points lie within
+/// `radius` (two degrees of freedom for the scatter) or the surface does not determine every
+/// knob (its sensitivities are rank-deficient).
+pub fn search_precision(
+    problem: &Problem,
+    trace: &[Evaluation],
+    best: &Evaluation,
+    radius: f64,
+) -> Option<SearchPrecision> {
+    let n = problem.knobs.len();
+    let fitted: Vec<usize> = (0..6).filter(|&t| problem.fitted[t]).collect();
+    if best.values.len() != n
+        || best.values.iter().any(|v| v.is_nan() || *v <= 0.0)
+        || fitted.is_empty()
+    {
+        return None;
+    }
+    let xb: Vec<f64> = best.values.iter().map(|v| v.ln()).collect();
+    let mut used: Vec<&Evaluation> = Vec::new();
+    for e in trace {
+        let usable = e.ok()
+            && e.values.len() == n
+            && e.values.iter().all(|v| *v > 0.0)
+            && fitted
+                .iter()
+                .all(|&t| e.sims[t].is_finite() && e.sims[t] > 0.0)
+            && e.values
+                .iter()
+                .zip(&xb)
+                .all(|(v, b)| (v.ln() - b).abs() <= radius);
+        // A point evaluated twice (read back from the cache) is one observation.
+        if usable && !used.iter().any(|u| u.values == e.values) {
+            used.push(e);
+        }
+    }
+    let m = used.len();
+    if m < n + 3 {
+        return None;
+    }
+    let a = DMatrix::from_fn(m, n + 1, |r, c| {
+        if c == 0 {
+            1.0
+        } else {
+            used[r].values[c - 1].ln() - xb[c - 1]
+        }
+    });
+    let y = DMatrix::from_fn(m, fitted.len(), |r, c| used[r].sims[fitted[c]].ln());
+    let svd = a.clone().svd(true, true);
+    let coef = svd.solve(&y, 1e-12).ok()?;
+    let resid = &y - &a * &coef;
+    let dof = (m - n - 1) as f64;
+    let noise: Vec<f64> = (0..fitted.len())
+        .map(|c| (resid.column(c).norm_squared() / dof).sqrt())
+        .collect();
+    // Sensitivities: targets by knobs.
+    let j = coef.rows(1, n).transpose();
+    let sv = j.clone().svd(false, false).singular_values;
+    let top = sv.max();
+    if top.is_nan() || top <= 0.0 || sv.min() <= 1e-9 * top {
+        return None;
+    }
+    let jtj_inv = (j.transpose() * &j).try_inverse()?;
+    let sigma2 = DMatrix::from_diagonal(&DVector::from_iterator(
+        noise.len(),
+        noise.iter().map(|s| s * s),
+    ));
+    let g = &jtj_inv * j.transpose();
+    let cov = &g * sigma2 * g.transpose();
+    let mut target_noise = [f64::NAN; 6];
+    for (c, &t) in fitted.iter().enumerate() {
+        target_noise[t] = noise[c];
+    }
+    Some(SearchPrecision {
+        points: m,
+        radius,
+        target_noise,
+        knob_se: (0..n).map(|k| cov[(k, k)].max(0.0).sqrt()).collect(),
+    })
+}
+
+/// The sentence of the calibration's method on its search precision (empty without one).
+fn precision_note(out: &Outcome) -> String {
+    let Some(p) = &out.precision else {
+        return String::new();
+    };
+    let noise: Vec<String> = TARGET_NAMES
+        .iter()
+        .zip(p.target_noise)
+        .filter(|(_, s)| s.is_finite())
+        .map(|(n, s)| format!("{n} {:.1}%", 100.0 * s))
+        .collect();
+    format!(
+        " Search SE: a linear response surface of every target's log on the knobs' logs over \
+         the {} distinct points evaluated within exp(+-{}) of the best one; about it the \
+         targets scatter by {} (the noise between nearby points, which no step resolves), \
+         propagated to each knob's least-squares value.",
+        p.points,
+        p.radius,
+        noise.join(", ")
+    )
+}
+
 /// The report's view of a calibration.
 pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Calibration {
     let parameters = out
@@ -1521,6 +1654,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             unit: knob.unit().to_string(),
             initial: problem.config_values[k],
             calibrated: out.best.values[k],
+            search_se: out.precision.as_ref().map(|p| p.knob_se[k]),
             lower: None,
             // The joint stiffness's bound at the calibrated matrix modulus.
             upper: (*knob == Knob::JointKn).then(|| {
@@ -1641,7 +1775,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 ),
             },
             method_note
-        ),
+        ) + &precision_note(out),
         parameters,
         targets,
         iterations: out
@@ -1872,8 +2006,16 @@ mod tests {
             wall_s: 0.0,
             stop: String::new(),
             coarse_map: None,
+            precision: None,
         };
-        let written = CalibratedFile::new(&study, &problem, &out, file.record.clone());
+        let mut written = CalibratedFile::new(&study, &problem, &out, file.record.clone());
+        // The shipped file predates the search precision; a file that has it keeps it.
+        assert!(written
+            .record
+            .parameters
+            .iter()
+            .all(|p| p.search_se.is_none()));
+        written.record.parameters[0].search_se = Some(0.0525);
         assert_eq!(
             written.provenance.genesis_version,
             Some(crate::specimen::build::GENESIS_VERSION)
@@ -1883,6 +2025,7 @@ mod tests {
             back.provenance.genesis_version,
             written.provenance.genesis_version
         );
+        assert_eq!(back.record.parameters[0].search_se, Some(0.0525));
     }
 
     #[test]
@@ -2156,6 +2299,86 @@ mod tests {
                 })
                 .collect())
         }
+    }
+
+    /// A trace on a 2^k factorial design around the best point whose log responses are
+    /// linear with each knob moving one target alone (sensitivity `s_k`), plus a noise of
+    /// +-`sigma_t` along the product of all the design signs, which is orthogonal to the
+    /// intercept and every main effect: the fitted surface is then exact, its residuals are
+    /// the noise, and everything has a closed form.
+    fn factorial_trace(problem: &Problem, s: &[f64], sigma: &[f64; 6]) -> Vec<Evaluation> {
+        let n = problem.knobs.len();
+        assert!(n <= 6, "one target per knob");
+        let x0 = &problem.config_values;
+        (0..1usize << n)
+            .map(|code| {
+                let d: Vec<f64> = (0..n)
+                    .map(|k| if code >> k & 1 == 1 { 0.3 } else { -0.3 })
+                    .collect();
+                let sign: f64 = d.iter().map(|x| x.signum()).product();
+                let sims: [f64; 6] = std::array::from_fn(|t| {
+                    let linear = if t < n { s[t] * d[t] } else { 0.0 };
+                    problem.targets.values[t] * (linear + sign * sigma[t]).exp()
+                });
+                let values = x0.iter().zip(&d).map(|(x, dk)| x * dk.exp()).collect();
+                problem.score(values, sims, Vec::new())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_search_precision_is_the_surface_scatter_over_the_sensitivity() {
+        let (_, problem) = problem();
+        let n = problem.knobs.len();
+        let s = &[0.8, 0.5, 0.25, 0.1, 0.6, 0.4][..n];
+        let sigma = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06];
+        let trace = factorial_trace(&problem, s, &sigma);
+        let m = 1usize << n;
+        let best = problem.score(
+            problem.config_values.clone(),
+            problem.targets.values,
+            vec![],
+        );
+        let p = search_precision(&problem, &trace, &best, 0.5).expect("a full factorial");
+        assert_eq!(p.points, m);
+        // Residual SD, with m - n - 1 degrees of freedom, of a noise of +-sigma on every point.
+        let inflate = (m as f64 / (m - n - 1) as f64).sqrt();
+        for t in 0..6 {
+            let expect = if problem.fitted[t] {
+                sigma[t] * inflate
+            } else {
+                f64::NAN
+            };
+            assert!(
+                (p.target_noise[t] - expect).abs() < 1e-9
+                    || expect.is_nan() && p.target_noise[t].is_nan(),
+                "{t}: {p:?}"
+            );
+        }
+        // Each knob moves its own target alone: SE = noise / sensitivity.
+        for k in 0..n {
+            let expect = sigma[k] * inflate / s[k];
+            assert!(
+                (p.knob_se[k] - expect).abs() < 1e-9 * expect.max(1.0),
+                "{k}: {p:?}"
+            );
+        }
+        // Points outside the radius are not used; too few left is no estimate.
+        assert!(search_precision(&problem, &trace, &best, 0.2).is_none());
+        // A point read back twice counts once.
+        let mut twice = trace.clone();
+        twice.push(trace[3].clone());
+        assert_eq!(
+            search_precision(&problem, &twice, &best, 0.5)
+                .unwrap()
+                .points,
+            m
+        );
+        // A knob no target depends on is not determined: no estimate.
+        let mut dead = s.to_vec();
+        dead[n - 1] = 0.0;
+        let flat = factorial_trace(&problem, &dead, &sigma);
+        assert!(search_precision(&problem, &flat, &best, 0.5).is_none());
     }
 
     #[test]

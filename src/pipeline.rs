@@ -1625,6 +1625,7 @@ mod limits_tests {
                 unit: "GPa/m".into(),
                 initial: 20.0,
                 calibrated: kn,
+                search_se: None,
                 lower: None,
                 upper: kn_upper,
             }],
@@ -1705,6 +1706,7 @@ mod limits_tests {
             unit: "mm".into(),
             initial: 7.5,
             calibrated: 6.0,
+            search_se: None,
             lower: None,
             upper: None,
         });

@@ -161,6 +161,28 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
         "objective {:.5}, history {:?}",
         out.best.objective, out.history
     );
+    // A one-stage search reports how precisely its points place each knob.
+    let precision = match (coarse, &out.precision) {
+        (None, Some(p)) => Some(p),
+        (None, None) => panic!(
+            "a one-stage search of {} points has no precision",
+            out.trace.len()
+        ),
+        (Some(_), p) => {
+            assert!(
+                p.is_none(),
+                "a two-stage search's coarse points ran on other specimens"
+            );
+            None
+        }
+    };
+    if let Some(p) = precision {
+        eprintln!("search precision over {} points: {:?}", p.points, p);
+        assert!(
+            p.knob_se.iter().all(|se| se.is_finite() && *se > 0.0),
+            "{p:?}"
+        );
+    }
     for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
         eprintln!("{}: {:+.2}%", k.name(), 100.0 * (found / truth - 1.0));
         // The stiffnesses within 5%; the strengths within 15% (see the test's comment).

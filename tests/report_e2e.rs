@@ -272,6 +272,7 @@ fn fixture_calibration() -> Calibration {
         unit: unit.to_string(),
         initial,
         calibrated,
+        search_se: None,
         lower: Some(initial / 10.0),
         upper: Some(initial * 10.0),
     };

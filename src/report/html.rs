@@ -187,6 +187,8 @@ struct ParameterRow {
     unit: String,
     initial: String,
     calibrated: String,
+    /// `± x%`: the standard error from the search's own points, or a dash.
+    search_se: String,
     lower: String,
     upper: String,
 }
@@ -925,6 +927,7 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
                     unit: p.unit.clone(),
                     initial: compact(p.initial, 4),
                     calibrated: compact(p.calibrated, 4),
+                    search_se: opt(p.search_se, |x| format!("± {:.1}%", 100.0 * x)),
                     lower: opt(p.lower, |x| compact(x, 4)),
                     upper: opt(p.upper, |x| compact(x, 4)),
                 })

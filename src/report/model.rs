@@ -356,6 +356,11 @@ pub struct CalibratedParameter {
     pub initial: f64,
     /// Calibrated value.
     pub calibrated: f64,
+    /// Standard error of its log from the search's own points (`calibrate::SearchPrecision`):
+    /// how precisely the noise between nearby points lets the search place it. `None` when not
+    /// measured (files written before session 24, two-stage searches).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search_se: Option<f64>,
     /// Lower bound of the search, if any.
     pub lower: Option<f64>,
     /// Upper bound of the search, if any.

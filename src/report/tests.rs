@@ -114,6 +114,7 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
             unit: "MPa".to_string(),
             initial: 0.36,
             calibrated: 0.41,
+            search_se: Some(0.053),
             lower: Some(0.1),
             upper: None,
         }],
@@ -491,6 +492,8 @@ fn calibration_renders_only_when_present() {
     assert!(with.contains("<section id=\"calibration\">"));
     assert!(with.contains("1</strong> of 2 targets hit"));
     assert!(with.contains("badge miss"));
+    // The search's standard error of the parameter, as a relative error.
+    assert!(with.contains("<td class=\"num\">± 5.3%</td>"));
     assert!(t.path.join("tables/calibration_targets.csv").is_file());
     write_report(&fixture(false), &t.path).expect("without");
     let without = html_of(&t.path);
