@@ -300,19 +300,14 @@ fn integrate_chunk(c: IntegrateChunk<'_>, inp: &IntegrateInputs<'_>) -> (Option<
         let nw = w + (mz[k] - alpha * mz[k].abs() * sign(w)) * inv_scale / inertia[k] * dt;
         omega[k] = if fix & fix::ROT == 0 { nw } else { w };
     }
-    let mut bad = false;
-    for k in 0..n {
+    // Written so that NaN fails the test.
+    let unstable = |k: usize| {
         let step2 = (vx[k] * vx[k] + vy[k] * vy[k]) * dt * dt;
-        let r = radius[k];
-        // Written so that NaN fails the test.
-        bad |= !(step2 <= inp.max_frac2 * r * r) | !omega[k].is_finite();
-    }
-    if bad {
-        let first = (0..n).find(|&k| {
-            let step2 = (vx[k] * vx[k] + vy[k] * vy[k]) * dt * dt;
-            !(step2 <= inp.max_frac2 * radius[k] * radius[k]) || !omega[k].is_finite()
-        });
-        return (first.map(|k| c.start + k), false);
+        !(step2 <= inp.max_frac2 * radius[k] * radius[k]) | !omega[k].is_finite()
+    };
+    // One pass without an early exit, then, only if needed, the search for the first.
+    if (0..n).fold(false, |bad, k| bad | unstable(k)) {
+        return ((0..n).find(|&k| unstable(k)).map(|k| c.start + k), false);
     }
     let (x, y, theta) = (&mut c.x[..n], &mut c.y[..n], &mut c.theta[..n]);
     let mut far = false;
