@@ -73,7 +73,19 @@ fn small_truth() -> (RawConfig, PathBuf) {
 /// not what the issue asks (5%; README, calibration).
 #[test]
 fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthetic_targets() {
-    recovers(2, None, 4);
+    recovers(2, None, 4, 0.15);
+}
+
+/// The issue's criterion, every knob within 5%, on eight specimens per test: the targets'
+/// own scatter, which sets the two-specimen test's error (above), falls by half. Measured in
+/// session 24 (18.8 min as a test, 1,312 simulations, objective 0.00016): modulus +0.49%, joint
+/// stiffness -1.27%, matrix cohesion -1.26%, joint tensile strength -0.39%; search SEs 0.3%,
+/// 0.7%, 3.0%, 1.6% (`studies/recovery-noise-s24/`). Ignored for its cost; run it with
+/// `cargo test --release --test calibration -- --ignored eight`.
+#[test]
+#[ignore = "20 min on 2 cores"]
+fn calibration_with_eight_specimens_per_test_recovers_every_parameter_within_5_percent() {
+    recovers(8, None, 4, 0.05);
 }
 
 /// The two-stage calibration (`calibration.coarse_scale`, not shipped: README): a coarse
@@ -87,7 +99,7 @@ fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthe
 #[test]
 #[ignore = "8 min; the two-stage mode is not shipped (README)"]
 fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
-    let out = recovers(1, Some(0.8), 16);
+    let out = recovers(1, Some(0.8), 16, 0.05);
     // Both stages ran, and the answer is the full-size stage's.
     assert!(
         out.coarse_iterations >= 2 && out.history.len() > out.coarse_iterations,
@@ -98,8 +110,14 @@ fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
 }
 
 /// Recovers the truth of [`small_truth`] from its own targets on `n_seeds` specimens per test,
-/// in one stage (`coarse: None`) or in two; returns the outcome.
-fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outcome {
+/// in one stage (`coarse: None`) or in two, the stiffnesses within 5% and the two strengths
+/// within `strength_bound`; returns the outcome.
+fn recovers(
+    n_seeds: usize,
+    coarse: Option<f64>,
+    fine_iterations: usize,
+    strength_bound: f64,
+) -> Outcome {
     let (truth, path) = small_truth();
     let knobs = vec![
         Knob::MatrixEmod,
@@ -185,9 +203,10 @@ fn recovers(n_seeds: usize, coarse: Option<f64>, fine_iterations: usize) -> Outc
     }
     for (k, (found, truth)) in knobs.iter().zip(out.best.values.iter().zip(&true_values)) {
         eprintln!("{}: {:+.2}%", k.name(), 100.0 * (found / truth - 1.0));
-        // The stiffnesses within 5%; the strengths within 15% (see the test's comment).
+        // The stiffnesses within 5%; the strengths within `strength_bound` (15% on two
+        // specimens per test: see that test's comment).
         let bound = match k {
-            Knob::MatrixCohesion | Knob::JointTensile => 0.15,
+            Knob::MatrixCohesion | Knob::JointTensile => strength_bound,
             _ => 0.05,
         };
         assert!(

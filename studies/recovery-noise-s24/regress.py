@@ -1,6 +1,6 @@
 # Local response surface of a calibration search: python3 regress.py OUTCOME.json (needs numpy).
 # OUTCOME.json: the synthetic recovery of tests/calibration.rs with its every point, written by
-#   SHALE_DEM_RECOVERY_OUT=OUTCOME.json cargo test --release --test calibration
+#   SHALE_DEM_RECOVERY_OUT=OUTCOME.json cargo test --release --test calibration [-- --ignored eight]
 import json, sys, numpy as np
 d = json.load(open(sys.argv[1]))
 radius = float(sys.argv[2]) if len(sys.argv) > 2 else 1.2
