@@ -1559,55 +1559,48 @@ pub fn search_precision(
         return None;
     }
     let xb: Vec<f64> = best.values.iter().map(|v| v.ln()).collect();
-    let mut used: Vec<&Evaluation> = Vec::new();
+    // Each usable point with its knobs' logs relative to the best point's.
+    let mut used: Vec<(&Evaluation, Vec<f64>)> = Vec::new();
     for e in trace {
-        let usable = e.ok()
+        if !(e.ok()
             && e.values.len() == n
             && e.values.iter().all(|v| *v > 0.0)
             && fitted
                 .iter()
-                .all(|&t| e.sims[t].is_finite() && e.sims[t] > 0.0)
-            && e.values
-                .iter()
-                .zip(&xb)
-                .all(|(v, b)| (v.ln() - b).abs() <= radius);
+                .all(|&t| e.sims[t].is_finite() && e.sims[t] > 0.0))
+        {
+            continue;
+        }
+        let dx: Vec<f64> = e.values.iter().zip(&xb).map(|(v, b)| v.ln() - b).collect();
         // A point evaluated twice (read back from the cache) is one observation.
-        if usable && !used.iter().any(|u| u.values == e.values) {
-            used.push(e);
+        if dx.iter().all(|d| d.abs() <= radius) && !used.iter().any(|(u, _)| u.values == e.values) {
+            used.push((e, dx));
         }
     }
     let m = used.len();
     if m < n + 3 {
         return None;
     }
-    let a = DMatrix::from_fn(m, n + 1, |r, c| {
-        if c == 0 {
-            1.0
-        } else {
-            used[r].values[c - 1].ln() - xb[c - 1]
-        }
-    });
-    let y = DMatrix::from_fn(m, fitted.len(), |r, c| used[r].sims[fitted[c]].ln());
-    let svd = a.clone().svd(true, true);
-    let coef = svd.solve(&y, 1e-12).ok()?;
+    let a = DMatrix::from_fn(m, n + 1, |r, c| if c == 0 { 1.0 } else { used[r].1[c - 1] });
+    let y = DMatrix::from_fn(m, fitted.len(), |r, c| used[r].0.sims[fitted[c]].ln());
+    let coef = a.clone().svd(true, true).solve(&y, 1e-12).ok()?;
     let resid = &y - &a * &coef;
     let dof = (m - n - 1) as f64;
     let noise: Vec<f64> = (0..fitted.len())
         .map(|c| (resid.column(c).norm_squared() / dof).sqrt())
         .collect();
-    // Sensitivities: targets by knobs.
-    let j = coef.rows(1, n).transpose();
-    let sv = j.clone().svd(false, false).singular_values;
-    let top = sv.max();
-    if top.is_nan() || top <= 0.0 || sv.min() <= 1e-9 * top {
+    // Sensitivities (targets by knobs) and, from one decomposition, their rank and the
+    // least-squares map G = (J^T J)^-1 J^T from target errors to knob errors.
+    let svd = coef.rows(1, n).transpose().svd(true, true);
+    let top = svd.singular_values.max();
+    if top.is_nan() || top <= 0.0 || svd.singular_values.min() <= 1e-9 * top {
         return None;
     }
-    let jtj_inv = (j.transpose() * &j).try_inverse()?;
+    let g = svd.pseudo_inverse(0.0).ok()?;
     let sigma2 = DMatrix::from_diagonal(&DVector::from_iterator(
         noise.len(),
         noise.iter().map(|s| s * s),
     ));
-    let g = &jtj_inv * j.transpose();
     let cov = &g * sigma2 * g.transpose();
     let mut target_noise = [f64::NAN; 6];
     for (c, &t) in fitted.iter().enumerate() {

@@ -189,8 +189,7 @@ impl FlatJoint {
         let (tensile, cohesion, mu, tan_phi) = (p.tensile, p.cohesion, p.friction, mat.tan_phi);
         let u = k.overlap - self.u0;
         let th = k.theta_rel - self.theta0;
-        // `element_length` with the count known.
-        let le = 2.0 * self.rb / N as f64;
+        let le = self.element_length();
         let ae = le * mat.thickness;
         let kt = self.kn * mat.thickness;
         let ks_ae = self.ks * ae;
