@@ -25,6 +25,8 @@ pub struct BenchResult {
     pub listed_contacts: usize,
     pub steps: u64,
     pub threads: usize,
+    /// What the step was compiled for ([`World::instruction_set`]).
+    pub instruction_set: String,
     pub wall_s: f64,
     pub ns_per_contact_step: f64,
     pub ns_per_particle_step: f64,
@@ -66,12 +68,14 @@ pub fn scene_genesis(particles: usize, seed: u64) -> GenesisParams {
     }
 }
 
-/// Builds the scene and times `steps` steps on `threads` threads.
+/// Builds the scene and times `steps` steps on `threads` threads, with the baseline
+/// instruction set if `portable` ([`World::portable`]).
 pub fn run(
     model_name: &str,
     particles: usize,
     steps: u64,
     threads: usize,
+    portable: bool,
     seed: u64,
     cache_dir: Option<&std::path::Path>,
 ) -> anyhow::Result<BenchResult> {
@@ -112,6 +116,7 @@ pub fn run(
         // Relax after vessel removal, as a test specimen is (specimen::build does the same).
         crate::specimen::genesis::settle(&mut w, 1e-3, 5000)?;
         add_platens(&mut w, fj.emod, 0.05);
+        w.portable = portable;
         let genesis_s = t0.elapsed().as_secs_f64();
         // Warm up until the loading front has crossed the specimen, then time. Ahead of the
         // front the explicit scheme carries a precursor that decays by orders of magnitude per
@@ -151,6 +156,7 @@ pub fn run(
             listed_contacts: w.contacts.len(),
             steps,
             threads,
+            instruction_set: w.instruction_set().to_string(),
             wall_s,
             ns_per_contact_step: wall_s * 1e9 / (contacts.max(1) as f64 * steps as f64),
             ns_per_particle_step: wall_s * 1e9 / (n as f64 * steps as f64),

@@ -143,6 +143,9 @@ enum Command {
         /// Thread counts to run, e.g. 1,2.
         #[arg(long, value_delimiter = ',', default_value = "1")]
         threads: Vec<usize>,
+        /// Step with the baseline instruction set even where AVX2 is available (the same bits).
+        #[arg(long)]
+        portable: bool,
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Where packings are cached ("none" packs afresh every run).
@@ -506,6 +509,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             model,
             steps,
             threads,
+            portable,
             seed,
             cache,
         } => {
@@ -521,7 +525,15 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             for &n in &sizes {
                 for m in &models {
                     for &t in &threads {
-                        let r = shale_dem::bench::run(m, n, steps, t, seed, cache_dir.as_deref())?;
+                        let r = shale_dem::bench::run(
+                            m,
+                            n,
+                            steps,
+                            t,
+                            portable,
+                            seed,
+                            cache_dir.as_deref(),
+                        )?;
                         println!("{}", serde_json::to_string(&r)?);
                     }
                 }

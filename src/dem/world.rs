@@ -103,6 +103,9 @@ pub struct World {
     pub rebuilds: u64,
     /// Sum over contacts of |F_x| + |F_y| in the last step (N).
     pub contact_force_sum: f64,
+    /// Step with the baseline instruction set even on a CPU with a wider one ([`World::step`]).
+    /// The results are the same to the bit either way (tests/engine/determinism.rs).
+    pub portable: bool,
     dt: f64,
     dt_auto: f64,
     dirty: bool,
@@ -280,6 +283,7 @@ fn damped(v: f64, f: f64, alpha: f64, scale: f64, dt: f64, free: bool) -> f64 {
 /// Velocities first, then the stability check, then positions: each pass a branch-free loop
 /// over the chunk's arrays. A chunk with an unstable particle moves none of its particles (the
 /// step fails and the world is not stepped on).
+#[inline(always)]
 fn integrate_chunk(c: IntegrateChunk<'_>, inp: &IntegrateInputs<'_>) -> (Option<usize>, bool) {
     let dt = inp.dt;
     let n = c.x.len();
@@ -346,6 +350,7 @@ impl World {
             active_contacts: 0,
             rebuilds: 0,
             contact_force_sum: 0.0,
+            portable: false,
             dt: 0.0,
             dt_auto: 0.0,
             dirty: true,
@@ -436,7 +441,49 @@ impl World {
     }
 
     /// Advances the world by one timestep.
+    ///
+    /// On an x86-64 CPU with AVX2 a serial step is compiled for it (unless `portable` is set):
+    /// the same operations in the same order, each rounded as IEEE 754 prescribes whatever the
+    /// encoding (no fused multiply-adds: Rust never contracts), so the bits are those of the
+    /// baseline build, and a real test runs 10-15% faster (README, performance). A parallel
+    /// step runs its contacts in rayon's workers, compiled for the baseline.
     pub fn step(&mut self) -> Result<(), SimError> {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide() {
+            // SAFETY: this CPU has AVX2 (`wide` checked it).
+            return unsafe { self.step_avx2() };
+        }
+        self.step_inline()
+    }
+
+    /// Whether [`World::step`] takes the AVX2 build of the step.
+    fn wide(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if !self.portable && !self.params.parallel {
+            return std::arch::is_x86_feature_detected!("avx2");
+        }
+        false
+    }
+
+    /// The instruction set [`World::step`] runs with on this CPU: "avx2" or "baseline".
+    pub fn instruction_set(&self) -> &'static str {
+        if self.wide() {
+            "avx2"
+        } else {
+            "baseline"
+        }
+    }
+
+    /// [`World::step_inline`] compiled for AVX2 (the contact loop and the integrator are
+    /// inlined into it; the rebuild, rare, is not).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self) -> Result<(), SimError> {
+        self.step_inline()
+    }
+
+    #[inline(always)]
+    fn step_inline(&mut self) -> Result<(), SimError> {
         if self.dirty {
             self.rebuild();
         }
@@ -454,6 +501,7 @@ impl World {
 
     /// Contact and wall forces for the current state (also called by `step`). Bond breaks are
     /// recorded here.
+    #[inline(always)]
     pub fn compute_forces(&mut self) {
         if self.dirty {
             self.rebuild();
@@ -611,6 +659,7 @@ impl World {
         }
     }
 
+    #[inline(always)]
     fn integrate(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         let skin = self.skin();
