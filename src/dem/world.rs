@@ -159,8 +159,9 @@ impl<'a> View<'a> {
         }
     }
 
-    /// Contact kinematics of pair (i, j) over a step of `dt`.
-    #[inline(always)]
+    /// Contact kinematics of pair (i, j) over a step of `dt`, one contact at a time: the
+    /// reference [`View::kinematics_batch`] is tested against.
+    #[cfg(test)]
     fn kinematics(&self, i: usize, j: usize, dt: f64) -> Kinematics {
         assert!(i < self.n && j < self.n);
         let dx = self.x[j] - self.x[i];
@@ -192,11 +193,82 @@ impl<'a> View<'a> {
         }
     }
 
-    /// Kinematics of each contact of `batch` (at most `BATCH` of them) into `out`.
+    /// Kinematics of each contact of `batch` (at most `BATCH` of them) into `out`: the
+    /// particle differences gathered lane by lane, then the arithmetic over all lanes at once
+    /// (a loop the compiler vectorizes; lanes past the batch compute on zeros and are not
+    /// read), each lane's operations in the order of the one-contact `kinematics` (tests).
     #[inline(always)]
-    fn kinematics_batch(&self, batch: &[Contact], dt: f64, out: &mut [Kinematics; BATCH]) {
-        for (c, k) in batch.iter().zip(out.iter_mut()) {
-            *k = self.kinematics(c.i as usize, c.j as usize, dt);
+    fn kinematics_batch(&self, batch: &[Contact], dt: f64, out: &mut KinBatch) {
+        let z = [0.0; BATCH];
+        let (mut dx, mut dy, mut dvx, mut dvy) = (z, z, z, z);
+        let (mut ri, mut rj, mut wi, mut wj) = (z, z, z, z);
+        for l in 0..batch.len().min(BATCH) {
+            let (i, j) = (batch[l].i as usize, batch[l].j as usize);
+            assert!(i < self.n && j < self.n);
+            dx[l] = self.x[j] - self.x[i];
+            dy[l] = self.y[j] - self.y[i];
+            dvx[l] = self.vx[j] - self.vx[i];
+            dvy[l] = self.vy[j] - self.vy[i];
+            out.theta_rel[l] = self.theta[j] - self.theta[i];
+            (ri[l], rj[l]) = (self.radius[i], self.radius[j]);
+            (wi[l], wj[l]) = (self.omega[i], self.omega[j]);
+        }
+        for l in 0..BATCH {
+            let d = (dx[l] * dx[l] + dy[l] * dy[l]).sqrt();
+            let (nx, ny) = if d > 0.0 {
+                let inv = 1.0 / d;
+                (dx[l] * inv, dy[l] * inv)
+            } else {
+                (1.0, 0.0)
+            };
+            let overlap = ri[l] + rj[l] - d;
+            let di = ri[l] - 0.5 * overlap;
+            let dj = rj[l] - 0.5 * overlap;
+            let (tx, ty) = (-ny, nx);
+            let rot = wj[l] * dj + wi[l] * di;
+            let dux = (dvx[l] - rot * tx) * dt;
+            let duy = (dvy[l] - rot * ty) * dt;
+            out.nx[l] = nx;
+            out.ny[l] = ny;
+            out.overlap[l] = overlap;
+            out.di[l] = di;
+            out.dj[l] = dj;
+            out.dux[l] = dux;
+            out.duy[l] = duy;
+            out.dus[l] = dux * tx + duy * ty;
+        }
+    }
+}
+
+/// The kinematics of a batch of contacts, one array per field (lane `l` is the batch's `l`-th
+/// contact), so that computing them vectorizes.
+#[derive(Clone, Copy, Default)]
+struct KinBatch {
+    nx: [f64; BATCH],
+    ny: [f64; BATCH],
+    overlap: [f64; BATCH],
+    di: [f64; BATCH],
+    dj: [f64; BATCH],
+    dux: [f64; BATCH],
+    duy: [f64; BATCH],
+    dus: [f64; BATCH],
+    theta_rel: [f64; BATCH],
+}
+
+impl KinBatch {
+    /// Lane `l`.
+    #[inline(always)]
+    fn get(&self, l: usize) -> Kinematics {
+        Kinematics {
+            nx: self.nx[l],
+            ny: self.ny[l],
+            overlap: self.overlap[l],
+            di: self.di[l],
+            dj: self.dj[l],
+            dux: self.dux[l],
+            duy: self.duy[l],
+            dus: self.dus[l],
+            theta_rel: self.theta_rel[l],
         }
     }
 }
@@ -542,14 +614,17 @@ impl World {
             let (fx, fy, mz) = (&mut fx[..n], &mut fy[..n], &mut mz[..n]);
             let breaks = &mut self.breaks;
             let materials = &self.materials;
-            let mut kin = [Kinematics::default(); BATCH];
+            let mut kin = KinBatch::default();
             for chunk in self.contacts.chunks_mut(CHUNK) {
                 // Summed per chunk exactly as the parallel path does, for identical bits.
                 let mut chunk_sum = 0.0;
                 for batch in chunk.chunks_mut(BATCH) {
                     view.kinematics_batch(batch, dt, &mut kin);
-                    for (c, k) in batch.iter_mut().zip(&kin) {
+                    for (l, c) in batch.iter_mut().enumerate() {
+                        let k = &kin.get(l);
                         let (i, j) = (c.i as usize, c.j as usize);
+                        // One check for the six force slots below (each `n` long).
+                        assert!(i < n && j < n);
                         let mut brk = BreakList::default();
                         let (f, act) = c.law.force(k, materials, &mut brk);
                         active += act as usize;
@@ -580,10 +655,11 @@ impl World {
                     let mut local = Vec::new();
                     let mut act = 0usize;
                     let mut fs = 0.0;
-                    let mut kin = [Kinematics::default(); BATCH];
+                    let mut kin = KinBatch::default();
                     for (batch, slots) in cs.chunks_mut(BATCH).zip(slots.chunks_mut(BATCH)) {
                         view.kinematics_batch(batch, dt, &mut kin);
-                        for ((c, slot), k) in batch.iter_mut().zip(slots).zip(&kin) {
+                        for (l, (c, slot)) in batch.iter_mut().zip(slots).enumerate() {
+                            let k = &kin.get(l);
                             let mut brk = BreakList::default();
                             let (f, a) = c.law.force(k, materials, &mut brk);
                             act += a as usize;
@@ -718,10 +794,13 @@ impl World {
                 .map(|c| integrate_chunk(c, &inp))
                 .collect()
         } else {
-            chunks
-                .into_iter()
-                .map(|c| integrate_chunk(c, &inp))
-                .collect()
+            // A plain loop, not an iterator's `collect`: a generic adaptor is compiled apart
+            // from its caller, so the chunk would not take the AVX2 build of the step.
+            let mut out = Vec::with_capacity(chunks.len());
+            for c in chunks {
+                out.push(integrate_chunk(c, &inp));
+            }
+            out
         };
         let bad = results.iter().filter_map(|r| r.0).min();
         let far = results.iter().any(|r| r.1);
@@ -1124,5 +1203,87 @@ impl World {
     /// Number of contacts that still hold a bond.
     pub fn bonded_contacts(&self) -> usize {
         self.contacts.iter().filter(|c| c.law.is_bonded()).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::models::{Linear, LinearParams};
+
+    /// The batched kinematics are the one-contact formula to the bit, over full and partial
+    /// batches, touching, apart and coincident centres.
+    #[test]
+    fn batched_kinematics_are_the_one_contact_kinematics_bit_for_bit() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut p = Particles::default();
+        for k in 0..200 {
+            let (x, y) = if k % 50 == 7 {
+                // Coincident with the previous disc: d = 0.
+                (p.x[k - 1], p.y[k - 1])
+            } else {
+                (0.02 * next(), 0.02 * next())
+            };
+            p.push(x, y, 1e-3 * (1.0 + next()), 2650.0, 0.02);
+            p.vx[k] = next();
+            p.vy[k] = next();
+            p.omega[k] = 100.0 * next();
+            p.theta[k] = next();
+        }
+        let mut materials = Materials::default();
+        let law = LinearParams {
+            emod: 1e9,
+            kratio: 1.5,
+            friction: 0.5,
+        };
+        let contacts: Vec<Contact> = (0..997u32)
+            .map(|k| {
+                let (i, j) = (k * 7 % 200, (k * 13 + 1) % 200);
+                let (i, j) = if k % 50 == 7 { (6, 7) } else { (i, j) };
+                Contact {
+                    i,
+                    j,
+                    tag: 0,
+                    law: Law::Linear(Linear::new(&mut materials, &law, 1e-3, 1e-3, 0.02)),
+                }
+            })
+            .collect();
+        let view = View::new(&p);
+        let dt = 3.7e-7;
+        let mut kin = KinBatch::default();
+        let bits = |k: &Kinematics| {
+            [
+                k.nx,
+                k.ny,
+                k.overlap,
+                k.di,
+                k.dj,
+                k.dux,
+                k.duy,
+                k.dus,
+                k.theta_rel,
+            ]
+            .map(f64::to_bits)
+        };
+        let mut coincident = 0;
+        for batch in contacts.chunks(BATCH) {
+            view.kinematics_batch(batch, dt, &mut kin);
+            for (l, c) in batch.iter().enumerate() {
+                let k = &kin.get(l);
+                let one = view.kinematics(c.i as usize, c.j as usize, dt);
+                assert_eq!(bits(k), bits(&one), "contact ({}, {})", c.i, c.j);
+                coincident += (p.x[c.i as usize] == p.x[c.j as usize]) as usize;
+            }
+        }
+        assert!(
+            coincident > 0,
+            "no contact with coincident centres was checked"
+        );
     }
 }
