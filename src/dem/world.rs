@@ -623,8 +623,6 @@ impl World {
                     for (l, c) in batch.iter_mut().enumerate() {
                         let k = &kin.get(l);
                         let (i, j) = (c.i as usize, c.j as usize);
-                        // One check for the six force slots below (each `n` long).
-                        assert!(i < n && j < n);
                         let mut brk = BreakList::default();
                         let (f, act) = c.law.force(k, materials, &mut brk);
                         active += act as usize;
