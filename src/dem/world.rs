@@ -195,13 +195,20 @@ impl<'a> View<'a> {
 
     /// Kinematics of each contact of `batch` (at most `BATCH` of them) into `out`: the
     /// particle differences gathered lane by lane, then the arithmetic over all lanes at once
-    /// (a loop the compiler vectorizes; lanes past the batch compute on zeros and are not
-    /// read), each lane's operations in the order of the one-contact `kinematics` (tests).
+    /// (a loop the compiler vectorizes; lanes past a short batch are computed and not read),
+    /// each lane's operations in the order of the one-contact `kinematics` (tests).
     #[inline(always)]
     fn kinematics_batch(&self, batch: &[Contact], dt: f64, out: &mut KinBatch) {
-        let z = [0.0; BATCH];
-        let (mut dx, mut dy, mut dvx, mut dvy) = (z, z, z, z);
-        let (mut ri, mut rj, mut wi, mut wj) = (z, z, z, z);
+        let Gathered {
+            dx,
+            dy,
+            dvx,
+            dvy,
+            ri,
+            rj,
+            wi,
+            wj,
+        } = &mut out.gathered;
         for l in 0..batch.len().min(BATCH) {
             let (i, j) = (batch[l].i as usize, batch[l].j as usize);
             assert!(i < self.n && j < self.n);
@@ -240,10 +247,26 @@ impl<'a> View<'a> {
     }
 }
 
+/// The particle differences and values a batch's kinematics are computed from, one array per
+/// field. Kept from batch to batch: the lanes a short batch does not fill hold the previous
+/// batch's values (or zeros), finite either way, and are not read.
+#[derive(Clone, Copy, Default)]
+struct Gathered {
+    dx: [f64; BATCH],
+    dy: [f64; BATCH],
+    dvx: [f64; BATCH],
+    dvy: [f64; BATCH],
+    ri: [f64; BATCH],
+    rj: [f64; BATCH],
+    wi: [f64; BATCH],
+    wj: [f64; BATCH],
+}
+
 /// The kinematics of a batch of contacts, one array per field (lane `l` is the batch's `l`-th
 /// contact), so that computing them vectorizes.
 #[derive(Clone, Copy, Default)]
 struct KinBatch {
+    gathered: Gathered,
     nx: [f64; BATCH],
     ny: [f64; BATCH],
     overlap: [f64; BATCH],
