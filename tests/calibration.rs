@@ -70,8 +70,11 @@ fn small_truth() -> (RawConfig, PathBuf) {
 /// 1.8 times the scatter between nearby points; the surface meets them at a cohesion +13.8%,
 /// a joint tensile strength -4.3%. That scatter gives the strengths standard errors of 5.3%
 /// and 7.1% on two specimens per test. The bound on the strengths is 15%: what is measured,
-/// not what the issue asks (5%; README, calibration).
+/// not what the issue asks (5%; README, calibration). Ignored since the eight-specimen test,
+/// which asserts the issue's 5% on every knob, runs in its place; run it with
+/// `cargo test --release --test calibration -- --ignored two_specimens`.
 #[test]
+#[ignore = "4.5 min; the eight-specimen test runs in its place"]
 fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthetic_targets() {
     recovers(2, None, 4, 0.15);
 }
@@ -80,10 +83,9 @@ fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthe
 /// own scatter, which sets the two-specimen test's error (above), falls by half. Measured in
 /// session 24 (18.8 min as a test, 1,312 simulations, objective 0.00016): modulus +0.49%, joint
 /// stiffness -1.27%, matrix cohesion -1.26%, joint tensile strength -0.39%; search SEs 0.3%,
-/// 0.7%, 3.0%, 1.6% (`studies/recovery-noise-s24/`). Ignored for its cost; run it with
-/// `cargo test --release --test calibration -- --ignored eight`.
+/// 0.7%, 3.0%, 1.6% (`studies/recovery-noise-s24/`). The same to the bit in session 27, in
+/// 829 s on the 2 cores (1,709 CPU-s), when it joined the suite: the longest test in CI.
 #[test]
-#[ignore = "20 min on 2 cores"]
 fn calibration_with_eight_specimens_per_test_recovers_every_parameter_within_5_percent() {
     recovers(8, None, 4, 0.05);
 }
