@@ -77,6 +77,14 @@ pub enum Knob {
     JointTensile,
     /// Smooth-joint cohesion (`lamination.cohesion_mpa`).
     JointCohesion,
+    /// Both smooth-joint strengths at once (`lamination.tensile_mpa`, read and set; the
+    /// cohesion moves with it, their ratio kept as the start point has it). Tying the
+    /// cohesion to the tensile strength removes a direction the lab targets barely read
+    /// while the cohesion is far above what the joints see: left free, the shipped search
+    /// put it at 100 times the tensile strength, where no compressed joint under a
+    /// point-load tip can break in shear (README, "The joint cohesion and the point-load
+    /// tail").
+    JointStrength,
     /// The effective spacing of the smooth-joint planes (`lamination.spacing_mm`): a length,
     /// neither a stiffness nor a strength, so the similarity steps leave it alone. The UCS
     /// anisotropy follows it and barely any strength (README, session 22).
@@ -93,6 +101,7 @@ impl Knob {
             Knob::MatrixCohesion => "matrix.cohesion_mpa",
             Knob::JointTensile => "lamination.tensile_mpa",
             Knob::JointCohesion => "lamination.cohesion_mpa",
+            Knob::JointStrength => "lamination.tensile_mpa (cohesion tied)",
             Knob::LaminaSpacing => "lamination.spacing_mm",
         }
     }
@@ -131,6 +140,7 @@ impl Knob {
             Knob::MatrixCohesion => raw.matrix.cohesion_mpa,
             Knob::JointTensile => raw.lamination.tensile_mpa,
             Knob::JointCohesion => raw.lamination.cohesion_mpa,
+            Knob::JointStrength => raw.lamination.tensile_mpa,
             Knob::LaminaSpacing => raw.lamination.spacing_mm,
         }
     }
@@ -148,6 +158,11 @@ impl Knob {
             Knob::MatrixCohesion => raw.matrix.cohesion_mpa = v,
             Knob::JointTensile => raw.lamination.tensile_mpa = v,
             Knob::JointCohesion => raw.lamination.cohesion_mpa = v,
+            Knob::JointStrength => {
+                let ratio = raw.lamination.cohesion_mpa / raw.lamination.tensile_mpa;
+                raw.lamination.tensile_mpa = v;
+                raw.lamination.cohesion_mpa = v * ratio;
+            }
             Knob::LaminaSpacing => raw.lamination.spacing_mm = v,
         }
     }
@@ -2669,6 +2684,34 @@ mod tests {
         assert_eq!(problem.base.matrix.tensile_mpa, file.matrix.tensile_mpa);
         // Never fitted: the config's.
         assert_eq!(problem.base.matrix.friction, friction);
+    }
+
+    #[test]
+    fn the_tied_joint_strength_moves_both_joint_strengths_at_their_start_ratio() {
+        let c: RawCalibration = toml::from_str("knobs = [\"joint_strength\"]").unwrap();
+        assert_eq!(c.knobs(), vec![Knob::JointStrength]);
+        let k = Knob::JointStrength;
+        assert_eq!(k.unit(), "MPa");
+        let mut raw = shipped_study().raw;
+        raw.lamination.tensile_mpa = 0.1;
+        raw.lamination.cohesion_mpa = 0.2;
+        assert_eq!(k.get(&raw), 0.1);
+        k.set(&mut raw, 0.3);
+        assert_eq!(raw.lamination.tensile_mpa, 0.3);
+        assert!((raw.lamination.cohesion_mpa - 0.6).abs() < 1e-15);
+        // A strength: the similarity step moves it by the peaks' error.
+        assert_eq!(k.similarity_log_step(0.2, -0.1), 0.1);
+        // A warm start takes both of the file's joint strengths, and so its ratio.
+        let (mut file, _) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
+        file.lamination.tensile_mpa = 0.15;
+        file.lamination.cohesion_mpa = 0.3;
+        let (_, _, p) = warm_started(vec![Knob::MatrixCohesion, Knob::JointStrength], &file);
+        assert_eq!(p.base.lamination.tensile_mpa, 0.15);
+        assert_eq!(p.base.lamination.cohesion_mpa, 0.3);
+        // The specimen-level strength scale keeps the ratio too.
+        let mut r = p.base.clone();
+        scale_strengths(&mut r, 2.0);
+        assert!((r.lamination.cohesion_mpa / r.lamination.tensile_mpa - 2.0).abs() < 1e-12);
     }
 
     #[test]
