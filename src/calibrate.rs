@@ -2017,12 +2017,15 @@ mod tests {
             precision: None,
         };
         let mut written = CalibratedFile::new(&study, &problem, &out, file.record.clone());
-        // The shipped file predates the search precision; a file that has it keeps it.
-        assert!(written
+        // A file written before the search precision (session 24) has none and reads back
+        // without it; a file that has it keeps it.
+        written
             .record
             .parameters
-            .iter()
-            .all(|p| p.search_se.is_none()));
+            .iter_mut()
+            .for_each(|p| p.search_se = None);
+        let old: CalibratedFile = toml::from_str(&toml::to_string(&written).unwrap()).unwrap();
+        assert!(old.record.parameters.iter().all(|p| p.search_se.is_none()));
         written.record.parameters[0].search_se = Some(0.0525);
         assert_eq!(
             written.provenance.genesis_version,
