@@ -29,7 +29,7 @@ def lab_values(test):
 
 def pool(test, orientation):
     peaks = []
-    for line in open(f"studies/rate-{test}-{orientation}.jsonl"):
+    for line in open(f"studies/session21-calibration/rate-{test}-{orientation}.jsonl"):
         d = json.loads(line)
         if abs(d["value"] - SPEEDS[test]) < 1e-12:
             peaks += d["peaks"]
