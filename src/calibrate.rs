@@ -80,7 +80,7 @@ pub enum Knob {
     /// Both smooth-joint strengths at once (`lamination.tensile_mpa`, read and set; the
     /// cohesion moves with it, their ratio kept as the start point has it). Tying the
     /// cohesion to the tensile strength removes a direction the lab targets barely read
-    /// while the cohesion is far above what the joints see: left free, the shipped search
+    /// while the cohesion is far above what the joints see: left free, the session-21 search
     /// put it at 100 times the tensile strength, where no compressed joint under a
     /// point-load tip can break in shear (README, "The joint cohesion and the point-load
     /// tail").
@@ -149,9 +149,8 @@ impl Knob {
         match self {
             Knob::MatrixEmod => raw.matrix.emod_gpa = v,
             Knob::JointKn => {
-                let ratio = raw.lamination.ks_gpa_per_m / raw.lamination.kn_gpa_per_m;
-                raw.lamination.kn_gpa_per_m = v;
-                raw.lamination.ks_gpa_per_m = v * ratio;
+                let l = &mut raw.lamination;
+                set_keeping_ratio(&mut l.kn_gpa_per_m, &mut l.ks_gpa_per_m, v);
             }
             Knob::JointKs => raw.lamination.ks_gpa_per_m = v,
             Knob::MatrixTensile => raw.matrix.tensile_mpa = v,
@@ -159,13 +158,19 @@ impl Knob {
             Knob::JointTensile => raw.lamination.tensile_mpa = v,
             Knob::JointCohesion => raw.lamination.cohesion_mpa = v,
             Knob::JointStrength => {
-                let ratio = raw.lamination.cohesion_mpa / raw.lamination.tensile_mpa;
-                raw.lamination.tensile_mpa = v;
-                raw.lamination.cohesion_mpa = v * ratio;
+                let l = &mut raw.lamination;
+                set_keeping_ratio(&mut l.tensile_mpa, &mut l.cohesion_mpa, v);
             }
             Knob::LaminaSpacing => raw.lamination.spacing_mm = v,
         }
     }
+}
+
+/// Sets `lead` to `v` and moves `follower` with it, keeping `follower / lead`.
+fn set_keeping_ratio(lead: &mut f64, follower: &mut f64, v: f64) {
+    let ratio = *follower / *lead;
+    *lead = v;
+    *follower = v * ratio;
 }
 
 /// The knobs of the rock-level calibration: one per target.
