@@ -295,6 +295,11 @@ pub struct Study {
     pub ucs: UcsParams,
     pub point_load: PointLoadParams,
     pub sim: SimParams,
+    /// The timestep safety factor of the loading test alone, where it differs from
+    /// `sim.dt_safety` (which the genesis, bonding and settling keep, so the specimen is the
+    /// same): the knob of a timestep-convergence sweep (`sweep --param dt_safety`), never set
+    /// from `pipeline.toml`.
+    pub test_dt_safety: Option<f64>,
     pub raw: RawConfig,
 }
 
@@ -477,6 +482,7 @@ impl Study {
                 density_scale: e.density_scale,
                 ..SimParams::default()
             },
+            test_dt_safety: None,
             raw,
         })
     }

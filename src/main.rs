@@ -58,12 +58,13 @@ enum Command {
         #[arg(long)]
         protocol: Option<String>,
     },
-    /// Repeat one test while varying one setting (loading rate or resolution); prints a JSON
+    /// Repeat one test while varying one setting (loading rate, resolution or timestep); prints a JSON
     /// line per value with the peak and its change from the previous value.
     Sweep {
         /// ucs or pl.
         test: String,
-        /// speed (platen / loader closing speed, m/s) or rmin (smallest radius, mm).
+        /// speed (platen / loader closing speed, m/s), rmin (smallest radius, mm) or dt_safety
+        /// (the loading test's timestep as a fraction of the stable limit; same specimens)
         #[arg(long)]
         param: String,
         #[arg(long, value_delimiter = ',')]
@@ -334,7 +335,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     // The disc size of the test swept (the point-load blocks have their own).
                     "rmin" if kind == TestKind::PointLoad => study.pl_rmin = v * 1e-3,
                     "rmin" => study.rmin = v * 1e-3,
-                    other => anyhow::bail!("unknown sweep parameter '{other}': speed or rmin"),
+                    // The loading test's timestep as a fraction of the stable limit (the
+                    // specimen built as shipped): a timestep-convergence study.
+                    "dt_safety" if v > 0.0 && v < 1.0 => study.test_dt_safety = Some(v),
+                    "dt_safety" => anyhow::bail!(
+                        "sweep parameter dt_safety must be in (0, 1), got {v}: the timestep \
+                         as a fraction of the stable limit"
+                    ),
+                    other => anyhow::bail!(
+                        "unknown sweep parameter '{other}': speed, rmin or dt_safety"
+                    ),
                 }
                 // One serial engine per seed, the seeds in parallel: the same numbers at any
                 // thread count.

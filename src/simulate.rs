@@ -150,7 +150,12 @@ fn simulate_once(
         TestKind::Ucs => study.ucs_size,
         TestKind::PointLoad => study.pl_size,
     };
-    let (w, specimen) = build(study, size, angle_deg, laminated, seed, true)?;
+    let (mut w, specimen) = build(study, size, angle_deg, laminated, seed, true)?;
+    if let Some(safety) = study.test_dt_safety {
+        // The same specimen, loaded with another timestep (from the next rebuild on).
+        w.params.dt_safety = safety;
+        w.invalidate();
+    }
     let (ucs, point_load, w) = match test {
         TestKind::Ucs => {
             let (r, w) = run_ucs(w, &study.ucs, progress)?;
