@@ -1276,10 +1276,22 @@ fn search(
     // peak error, a length (the lamina spacing) not at all. Exact in the quasi-static,
     // scale-free limit; repeated while it helps (the second step corrects what the first
     // one's nonlinearity left), at most twice.
+    // Only the errors the knobs move decide whether a step is worth its evaluation: in a
+    // search on the strengths alone a modulus error, which no strength step reduces, would
+    // keep buying steps of the size of the peak error, however small that is.
+    let moves_stiffness = problem.knobs.iter().any(|k| k.is_stiffness());
+    let moves_strength = problem
+        .knobs
+        .iter()
+        .any(|k| k.similarity_log_step(0.0, 1.0) != 0.0);
     for _ in 0..2 {
         let r = problem.residuals(&best.sims);
         let (re, rp) = ((r[0] + r[1]) / 2.0, (r[2] + r[3] + r[4] + r[5]) / 4.0);
-        if !(re.is_finite() && rp.is_finite()) || re.abs().max(rp.abs()) < 0.02 {
+        let movable = [(moves_stiffness, re), (moves_strength, rp)]
+            .into_iter()
+            .filter(|(moves, _)| *moves)
+            .fold(0.0_f64, |m, (_, e)| m.max(e.abs()));
+        if !(re.is_finite() && rp.is_finite()) || movable < 0.02 {
             break;
         }
         let mut x: Vec<f64> = problem
@@ -2283,6 +2295,58 @@ mod tests {
         assert!(problem.at_bound(&stage.best.values));
         assert!((stage.best.objective / optimum - 1.0).abs() < 0.01);
         assert!(stage.initial.values[1] < star[1] * 0.2f64.exp());
+    }
+
+    /// A search on the strengths alone stops its similarity steps once the peaks are matched
+    /// on average, whatever the moduli's error (which no strength step moves): the peaks here
+    /// scale exactly with the strengths' geometric mean, so one step matches them and a
+    /// second would spend an evaluation on a step of zero length.
+    #[test]
+    fn a_strength_search_takes_no_similarity_step_for_an_error_only_stiffnesses_move() {
+        let (_, mut problem) = problem();
+        problem.knobs = vec![
+            Knob::MatrixTensile,
+            Knob::MatrixCohesion,
+            Knob::JointStrength,
+        ];
+        problem.config_values = problem.knobs.iter().map(|k| k.get(&problem.base)).collect();
+        let star = problem.config_values.clone();
+        let evaluations = std::cell::Cell::new(0);
+        let mut eval = |p: &Problem, points: &[Vec<f64>]| -> anyhow::Result<Vec<Evaluation>> {
+            evaluations.set(evaluations.get() + points.len());
+            Ok(points
+                .iter()
+                .map(|v| {
+                    let d = v.iter().zip(&star).map(|(x, s)| (x / s).ln()).sum::<f64>()
+                        / v.len() as f64;
+                    // The moduli 35% off at every point; the peaks with the strengths.
+                    let sims: [f64; 6] = std::array::from_fn(|t| {
+                        p.targets.values[t] * if t < 2 { 0.3f64.exp() } else { d.exp() }
+                    });
+                    p.score(v.clone(), sims, Vec::new())
+                })
+                .collect())
+        };
+        // Every strength 40% high; one iteration: the start and the similarity steps only.
+        let x0: Vec<f64> = star.iter().map(|s| s * 1.4).collect();
+        let stage = search(
+            &problem,
+            None,
+            x0,
+            None,
+            1,
+            "",
+            &mut eval,
+            &ProgressBar::hidden(),
+        )
+        .unwrap();
+        assert_eq!(evaluations.get(), 2, "the start and one similarity step");
+        let r = problem.residuals(&stage.best.sims);
+        assert!(r.iter().skip(2).all(|x| x.abs() < 1e-9), "{r:?}");
+        assert!(
+            (r[0] - 0.3).abs() < 1e-12 && (r[1] - 0.3).abs() < 1e-12,
+            "{r:?}"
+        );
     }
 
     /// A synthetic calibration problem, linear in log space: the log residuals are
