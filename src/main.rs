@@ -342,9 +342,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                         "sweep parameter dt_safety must be in (0, 1), got {v}: the timestep \
                          as a fraction of the stable limit"
                     ),
-                    other => anyhow::bail!(
-                        "unknown sweep parameter '{other}': speed, rmin or dt_safety"
-                    ),
+                    other => {
+                        anyhow::bail!("unknown sweep parameter '{other}': speed, rmin or dt_safety")
+                    }
                 }
                 // One serial engine per seed, the seeds in parallel: the same numbers at any
                 // thread count.

@@ -778,7 +778,8 @@ pub fn discrepancy(
     out.push(format!(
         "Numerical convergence: these peaks come from {} UCS loading at {} m/s platen and {} \
          point-load loading at {} m/s loader closing speed, with {}-{} discs per UCS \
-         specimen. The platens have friction \
+         specimen and a timestep {} times the stable limit (2 / the highest natural \
+         frequency, at every neighbour-list rebuild). The platens have friction \
          (0.3): with frictionless platens split laminae slid apart undamped and the parallel \
          UCS fell 8.5% per halving of the speed (README). The convergence studies shipped in \
          {} follow; the simulated values carry their numerical uncertainty on top of the \
@@ -792,6 +793,7 @@ pub fn discrepancy(
         study.point_load.speed,
         ucs_discs.iter().min().copied().unwrap_or(0),
         ucs_discs.iter().max().copied().unwrap_or(0),
+        study.sim.dt_safety,
         study.studies_dir.display(),
     ));
     out.extend(studies.iter().map(|s| format!("Convergence study: {s}")));

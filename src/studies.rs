@@ -1,7 +1,8 @@
-//! Numerical-convergence studies: `sweep` repeats one test while varying the loading speed or
-//! the disc size and writes one [`SweepLine`] per value (JSON lines); the report reads the
-//! shipped `studies/*.jsonl` and states, from their numbers, how far the pipeline's own
-//! settings are from quasi-static and from converged in the disc size.
+//! Numerical-convergence studies: `sweep` repeats one test while varying the loading speed,
+//! the disc size or the timestep and writes one [`SweepLine`] per value (JSON lines); the
+//! report reads the shipped `studies/*.jsonl` and states, from their numbers, how far the
+//! pipeline's own settings are from quasi-static, from converged in the disc size and from
+//! converged in the timestep.
 
 use crate::analysis::stats;
 use crate::config::Study;
@@ -13,6 +14,16 @@ use std::path::Path;
 pub const RATE_TOLERANCE: f64 = 0.03;
 /// Doubling the disc count (smallest radius / sqrt 2) must move it by less than this.
 pub const RESOLUTION_TOLERANCE: f64 = 0.10;
+/// Halving the loading test's timestep must move the mean peak by less than this: the
+/// quasi-static criterion, as the timestep is the other numerical parameter of the loading
+/// (a tenth to a fifth of the lab's scatter between specimens).
+pub const TIMESTEP_TOLERANCE: f64 = 0.03;
+
+/// Whether a sweep of `param` runs the same specimens at every value: a speed or a timestep
+/// (the packing and bonds do not depend on either), not a disc size (new packings).
+fn paired_param(param: &str) -> bool {
+    matches!(param, "speed" | "dt_safety")
+}
 
 /// One value of a sweep: the peaks of every seed and their mean.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -20,7 +31,8 @@ pub const RESOLUTION_TOLERANCE: f64 = 0.10;
 pub struct SweepLine {
     /// "ucs" or "pl".
     pub test: String,
-    /// "speed" (closing speed, m/s) or "rmin" (smallest radius, mm).
+    /// "speed" (closing speed, m/s), "rmin" (smallest radius, mm) or "dt_safety" (the
+    /// loading test's timestep as a fraction of the stable limit).
     pub param: String,
     pub value: f64,
     pub orientation: String,
@@ -241,8 +253,8 @@ pub struct Change {
     pub se: f64,
     /// Specimens at each value (the common seeds, when paired).
     pub n: (usize, usize),
-    /// Paired: the same specimens at both values (a speed sweep; the packing does not depend
-    /// on the speed). Unpaired: different packings (a disc-size sweep).
+    /// Paired: the same specimens at both values (a speed or timestep sweep; the packing
+    /// depends on neither). Unpaired: different packings (a disc-size sweep).
     pub paired: bool,
     /// Degrees of freedom of the interval.
     pub df: usize,
@@ -304,13 +316,13 @@ fn pairs(a: &Value, b: &Value) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// The change of the mean peak from value `from` to value `to`, if the sweep has both. A
-/// speed sweep is paired by seed (the common seeds only): the standard error of the ratio of
-/// means R is sd(b - R a) / (sqrt(n) mean(a)). A disc-size sweep is not (every value has its own
-/// packings): R sqrt(var(a) / (n_a mean(a)^2) + var(b) / (n_b mean(b)^2)), with the smaller
+/// speed or timestep sweep is paired by seed (the common seeds only): the standard error of
+/// the ratio of means R is sd(b - R a) / (sqrt(n) mean(a)). A disc-size sweep is not (every
+/// value has its own packings): R sqrt(var(a) / (n_a mean(a)^2) + var(b) / (n_b mean(b)^2)), with the smaller
 /// sample's degrees of freedom (conservative).
 pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
     let (a, b) = values_at(s, from, to)?;
-    let paired = s.lines.first()?.param == "speed";
+    let paired = paired_param(&s.lines.first()?.param);
     if paired {
         let (x, y) = pairs(a, b);
         let n = x.len();
@@ -345,12 +357,12 @@ pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
     }
 }
 
-/// The change of a typical specimen from value `from` to value `to` of a speed sweep (paired
-/// by seed): the geometric mean of the ratios to / from, with the standard error of their mean
+/// The change of a typical specimen from value `from` to value `to` of a speed or timestep
+/// sweep (paired by seed): the geometric mean of the ratios to / from, with the standard error of their mean
 /// log, sd(ln r) / sqrt(n). None for a disc-size sweep (no pairs), a value missing, or a peak
 /// that is not positive.
 pub fn typical_change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
-    if s.lines.first()?.param != "speed" {
+    if !paired_param(&s.lines.first()?.param) {
         return None;
     }
     let (a, b) = values_at(s, from, to)?;
@@ -472,7 +484,7 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         .map(|v| format!("{:.3}", v.mean()))
         .collect();
     let counts: Vec<String> = s.values.iter().map(|v| v.peaks.len().to_string()).collect();
-    // Paired over the common seeds in a speed sweep, as the verdict.
+    // Paired over the common seeds in a speed or timestep sweep, as the verdict.
     let changes: Vec<String> = s
         .values
         .windows(2)
@@ -480,6 +492,23 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         .map(|c| format!("{:+.1}%", 100.0 * c.relative))
         .collect();
     let discs = |v: &Value| v.particles.iter().sum::<usize>() / v.particles.len().max(1);
+    let listed = || {
+        let values: Vec<String> = s.values.iter().map(|v| format!("{}", v.value)).collect();
+        values.join(" / ")
+    };
+    // A paired sweep (speed, timestep) judged from the pipeline's setting to half of it: the
+    // change of the mean, then that of a typical specimen.
+    let halving = |default: f64, what: &str, tolerance: f64| {
+        let mean = change(s, default, 0.5 * default).map(|c| judged(what, &c, tolerance));
+        let typical = typical_change(s, default, 0.5 * default).map(|c| {
+            judged(
+                "A typical specimen (the geometric mean of the paired ratios)",
+                &c,
+                tolerance,
+            )
+        });
+        mean.map(|m| m + &typical.unwrap_or_default())
+    };
     let (what, values, verdict) = match first.param.as_str() {
         "speed" => {
             let default = if first.test == "ucs" {
@@ -487,23 +516,9 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
             } else {
                 study.point_load.speed
             };
-            let mean = change(s, default, 0.5 * default).map(|c| {
-                judged(
-                    &format!("Halving the pipeline's {default} m/s moves the mean"),
-                    &c,
-                    RATE_TOLERANCE,
-                )
-            });
-            let typical = typical_change(s, default, 0.5 * default).map(|c| {
-                judged(
-                    "A typical specimen (the geometric mean of the paired ratios)",
-                    &c,
-                    RATE_TOLERANCE,
-                )
-            });
-            let verdict = mean.map(|m| m + &typical.unwrap_or_default());
-            let values: Vec<String> = s.values.iter().map(|v| format!("{}", v.value)).collect();
-            ("speed (m/s)", values.join(" / "), verdict)
+            let what = format!("Halving the pipeline's {default} m/s moves the mean");
+            let verdict = halving(default, &what, RATE_TOLERANCE);
+            ("speed (m/s)", listed(), verdict)
         }
         "rmin" => {
             let default = if first.test == "ucs" {
@@ -529,6 +544,14 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
                 .map(|v| format!("{} mm ({} discs)", v.value, discs(v)))
                 .collect();
             ("smallest radius", values.join(" / "), verdict)
+        }
+        "dt_safety" => {
+            let default = study.sim.dt_safety;
+            let what = format!(
+                "Halving the pipeline's timestep ({default} of the stable limit) moves the mean"
+            );
+            let verdict = halving(default, &what, TIMESTEP_TOLERANCE);
+            ("timestep (fraction of the stable limit)", listed(), verdict)
         }
         _ => return None,
     };
@@ -692,6 +715,53 @@ mod tests {
         assert!(statement(&study, &s).unwrap().contains("cannot tell"));
         // Without the pipeline's speed in the sweep there is no verdict.
         let s = sweep(vec![line("speed", 3.0 * v, &SEEDS, &BASE)]).unwrap();
+        assert!(!statement(&study, &s).unwrap().contains("criterion"));
+    }
+
+    /// A timestep sweep is paired like a speed sweep and judged at the engine's own safety
+    /// factor and half of it: a 5% change hidden under 0.5% jitter is found, none is not, and
+    /// a sweep without the engine's factor gives no verdict.
+    #[test]
+    fn a_timestep_effect_hidden_in_paired_data_is_found_and_none_where_there_is_none() {
+        let study = shipped();
+        let f = study.sim.dt_safety;
+        let s = sweep(vec![
+            line("dt_safety", f, &SEEDS, &BASE),
+            line("dt_safety", 0.5 * f, &SEEDS, &moved(1.05, 0.005)),
+        ])
+        .unwrap();
+        let c = change(&s, f, 0.5 * f).unwrap();
+        assert!(c.paired && c.n == (12, 12), "{c:?}");
+        assert!((c.relative - 0.05).abs() < 0.002, "{c:?}");
+        assert_eq!(verdict(&c, TIMESTEP_TOLERANCE), Verdict::Outside, "{c:?}");
+        let t = typical_change(&s, f, 0.5 * f).unwrap();
+        assert!((t.relative - 0.05).abs() < 0.002, "{t:?}");
+        let text = statement(&study, &s).unwrap();
+        assert!(
+            text.starts_with("UCS parallel, timestep (fraction of the stable limit) 0.7 / 0.35"),
+            "{text}"
+        );
+        assert!(
+            text.contains(
+                "Halving the pipeline's timestep (0.7 of the stable limit) moves the mean"
+            ) && text.contains("outside the 3% criterion"),
+            "{text}"
+        );
+        let s = sweep(vec![
+            line("dt_safety", f, &SEEDS, &BASE),
+            line("dt_safety", 0.5 * f, &SEEDS, &moved(1.0, 0.005)),
+        ])
+        .unwrap();
+        let c = change(&s, f, 0.5 * f).unwrap();
+        assert_eq!(verdict(&c, TIMESTEP_TOLERANCE), Verdict::Within, "{c:?}");
+        assert!(statement(&study, &s)
+            .unwrap()
+            .contains("within the 3% criterion"));
+        let s = sweep(vec![
+            line("dt_safety", 0.9, &SEEDS, &BASE),
+            line("dt_safety", 0.45, &SEEDS, &moved(1.05, 0.005)),
+        ])
+        .unwrap();
         assert!(!statement(&study, &s).unwrap().contains("criterion"));
     }
 
