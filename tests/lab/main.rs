@@ -482,6 +482,87 @@ fn halving_the_default_platen_speed_changes_the_ucs_by_less_than_3_percent() {
     }
 }
 
+/// The stress of a UCS curve ([strain, stress] points) at `strain`, linearly interpolated.
+fn stress_at(curve: &[[f64; 2]], strain: f64) -> f64 {
+    let k = curve
+        .windows(2)
+        .position(|w| w[1][0] >= strain)
+        .expect("the curve reaches the strain");
+    let ([e0, s0], [e1, s1]) = (curve[k], curve[k + 1]);
+    s0 + (s1 - s0) * (strain - e0) / (e1 - e0)
+}
+
+/// The explicit scheme is converged in the timestep at the shipped 0.7 of the stable limit:
+/// halving it (the same specimens, from the first rebuild of the test on) leaves the elastic
+/// response and the secant modulus unchanged within 0.1%, and moves the mean UCS of four
+/// specimens by less than 3% in both orientations (the stiff rock on half-size specimens, as
+/// the rate test above; the criterion is the rate test's). The stress is compared at a tenth
+/// of the peak strain, where the scheme's error is second order in the step and few bonds
+/// have broken. Measured (session 30): the stress and the modulus within 0.012% and 0.002%
+/// on every specimen, so 0.1% is eight times the largest; the mean UCS -0.4% (parallel) and
+/// +0.2% (perpendicular), the largest single specimen -1.4%: a changed step acts on the
+/// failure sequence like a new seed, hence the mean.
+/// The full-size study on the shipped calibration is `studies/timestep-*.jsonl` (README).
+#[test]
+fn halving_the_timestep_leaves_the_elastic_response_and_the_mean_ucs() {
+    let s = stiff_study("timestep");
+    for angle in [0.0, 90.0] {
+        let (mut coarse, mut fine) = (0.0, 0.0);
+        for seed in 11..15 {
+            let (w, _) = build(&s, [0.027, 0.0625], angle, true, seed, true).unwrap();
+            let mut half = w.clone();
+            half.params.dt_safety = 0.5 * w.params.dt_safety;
+            half.invalidate();
+            let a = run_ucs(w, &s.ucs, |_| {}).unwrap().0;
+            let (b, wb) = run_ucs(half, &s.ucs, |_| {}).unwrap();
+            assert!((wb.params.dt_safety - 0.35).abs() < 1e-12);
+            let e = 0.1 * a.strain_at_peak;
+            let (sa, sb) = (stress_at(&a.curve, e), stress_at(&b.curve, e));
+            eprintln!(
+                "angle {angle} seed {seed}: stress at {e:.2e} {:.4} / {:.4} MPa ({:+.3}%), \
+                 E secant {:.4} / {:.4} GPa ({:+.3}%), UCS {:.3} / {:.3} MPa, steps {} / {}",
+                sa / 1e6,
+                sb / 1e6,
+                100.0 * (sb / sa - 1.0),
+                a.e_secant / 1e9,
+                b.e_secant / 1e9,
+                100.0 * (b.e_secant / a.e_secant - 1.0),
+                a.ucs / 1e6,
+                b.ucs / 1e6,
+                a.steps,
+                b.steps
+            );
+            assert!(
+                (sb / sa - 1.0).abs() < 0.001,
+                "angle {angle} seed {seed}: {sa} / {sb}"
+            );
+            assert!(
+                (b.e_secant / a.e_secant - 1.0).abs() < 0.001,
+                "angle {angle} seed {seed}: {} / {}",
+                a.e_secant,
+                b.e_secant
+            );
+            // The step really was halved: the strain is reached after twice the records
+            // (one every `record_every` steps; the whole tests' step counts differ by more,
+            // as the failures run differently past the peak).
+            let reached = |c: &[[f64; 2]]| c.iter().position(|p| p[0] >= e).unwrap() as f64;
+            let ratio = reached(&b.curve) / reached(&a.curve);
+            assert!((ratio - 2.0).abs() < 0.1, "records to the strain: {ratio}");
+            coarse += a.ucs / 4.0;
+            fine += b.ucs / 4.0;
+        }
+        let change = fine / coarse - 1.0;
+        assert!(
+            change.abs() < 0.03,
+            "angle {angle}: mean UCS {:.3} MPa at 0.7 of the stable step, {:.3} at 0.35 \
+             ({:+.1}%)",
+            coarse / 1e6,
+            fine / 1e6,
+            100.0 * change
+        );
+    }
+}
+
 /// Similarity, the law the specimen-level point-load fit rests on: every stress-dimensioned
 /// parameter (strengths, moduli, joint stiffnesses) times `s` and the loader speed times
 /// `sqrt(s)` gives the same test in the same number of steps with every force times `s`
