@@ -464,6 +464,102 @@ fn judged(what: &str, c: &Change, tolerance: f64) -> String {
     }
 }
 
+/// The change of the median specimen between two values of a paired sweep: the median of the
+/// paired ratios with its distribution-free 95% interval (the sign test's: the `k`-th smallest
+/// and the `k`-th largest ratio). Where a few specimens switch failure mode between the two
+/// values (a point-load block that jams into the high cluster carries three times the force),
+/// the mean and even the geometric mean follow the switches; the median follows the specimens
+/// that did not switch, so it tells a systematic lag from a bistable failure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MedianChange {
+    /// median(to / from) - 1.
+    pub relative: f64,
+    /// The interval: the `k`-th smallest and `k`-th largest ratio, less one.
+    pub interval: (f64, f64),
+    pub n: usize,
+    pub k: usize,
+    /// The interval's coverage, 1 - 2 P(Bin(n, 1/2) < k): at least 95%.
+    pub coverage: f64,
+}
+
+/// The order statistic of the sign test's interval for the median of `n` values: the largest
+/// `k` with P(Bin(n, 1/2) < k) <= 2.5%, and the interval's coverage; None below 6 values (no
+/// interval reaches 95%) and above 1,000 (the exact sum would underflow; no study is near).
+fn sign_test_order(n: usize) -> Option<(usize, f64)> {
+    if !(6..=1000).contains(&n) {
+        return None;
+    }
+    // P(B = i), from P(B = 0) = 2^-n, and the running P(B < k).
+    let mut pmf = 0.5f64.powi(n as i32);
+    let mut below = 0.0;
+    let mut k = 0;
+    while below + pmf <= 0.025 {
+        below += pmf;
+        pmf *= (n - k) as f64 / (k + 1) as f64;
+        k += 1;
+    }
+    Some((k, 1.0 - 2.0 * below))
+}
+
+/// [`MedianChange`] from value `from` to value `to` of a paired (speed or timestep) sweep.
+pub fn median_change(s: &Sweep, from: f64, to: f64) -> Option<MedianChange> {
+    if !paired_param(&s.lines.first()?.param) {
+        return None;
+    }
+    let (a, b) = values_at(s, from, to)?;
+    let (x, y) = pairs(a, b);
+    let mut r: Vec<f64> = x.iter().zip(&y).map(|(pa, pb)| pb / pa).collect();
+    if r.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    r.sort_by(f64::total_cmp);
+    let n = r.len();
+    let (k, coverage) = sign_test_order(n)?;
+    Some(MedianChange {
+        relative: 0.5 * (r[(n - 1) / 2] + r[n / 2]) - 1.0,
+        interval: (r[k - 1] - 1.0, r[n - k] - 1.0),
+        n,
+        k,
+        coverage,
+    })
+}
+
+/// 1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st.
+fn ordinal(k: usize) -> String {
+    let suffix = match (k % 10, k % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{k}{suffix}")
+}
+
+/// The sentence on the median specimen's change against its criterion.
+fn judged_median(m: &MedianChange, tolerance: f64) -> String {
+    let (lo, hi) = m.interval;
+    let pct = |x: f64| format!("{:+.1}%", 100.0 * x);
+    let tol = format!("{:.0}%", 100.0 * tolerance);
+    let outcome = if lo > -tolerance && hi < tolerance {
+        format!("within the {tol} criterion over the whole interval")
+    } else if lo > tolerance || hi < -tolerance {
+        format!("outside the {tol} criterion over the whole interval")
+    } else {
+        format!("the interval straddles the {tol} criterion, so these specimens cannot tell")
+    };
+    format!(
+        " The median specimen (the median of the paired ratios): {} ({:.1}% interval {} to {}, \
+         the {} smallest and largest of {} ratios, distribution-free): {outcome}.",
+        pct(m.relative),
+        100.0 * m.coverage,
+        pct(lo),
+        pct(hi),
+        ordinal(m.k),
+        m.n
+    )
+}
+
 /// One sentence per sweep: its values, means and changes, and, where it holds the pipeline's
 /// own setting and the next one (half the speed; the smallest radius over sqrt 2, about twice
 /// the discs), whether that change meets the criterion, judged on its 95% interval.
@@ -497,7 +593,7 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         values.join(" / ")
     };
     // A paired sweep (speed, timestep) judged from the pipeline's setting to half of it: the
-    // change of the mean, then that of a typical specimen.
+    // change of the mean, then that of a typical specimen, then that of the median one.
     let halving = |default: f64, what: &str, tolerance: f64| {
         let mean = change(s, default, 0.5 * default).map(|c| judged(what, &c, tolerance));
         let typical = typical_change(s, default, 0.5 * default).map(|c| {
@@ -507,7 +603,8 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
                 tolerance,
             )
         });
-        mean.map(|m| m + &typical.unwrap_or_default())
+        let median = median_change(s, default, 0.5 * default).map(|m| judged_median(&m, tolerance));
+        mean.map(|m| m + &typical.unwrap_or_default() + &median.unwrap_or_default())
     };
     let (what, values, verdict) = match first.param.as_str() {
         "speed" => {
@@ -763,6 +860,99 @@ mod tests {
         ])
         .unwrap();
         assert!(!statement(&study, &s).unwrap().contains("criterion"));
+    }
+
+    /// The sign test's order statistics, checked against sums done by hand: n = 16 takes the
+    /// 4th (P(B <= 3) = 697 / 65536), n = 20 the 6th (21700 / 2^20), n = 6 the extremes
+    /// (1 / 64); below 6 no interval reaches 95%.
+    #[test]
+    fn the_median_interval_is_the_sign_tests_order_statistics() {
+        let (k, cov) = sign_test_order(16).unwrap();
+        assert_eq!(k, 4);
+        assert!((cov - (1.0 - 2.0 * 697.0 / 65536.0)).abs() < 1e-12, "{cov}");
+        let (k, cov) = sign_test_order(20).unwrap();
+        assert_eq!(k, 6);
+        assert!(
+            (cov - (1.0 - 2.0 * 21700.0 / 1048576.0)).abs() < 1e-12,
+            "{cov}"
+        );
+        assert_eq!(sign_test_order(6), Some((1, 1.0 - 2.0 / 64.0)));
+        assert_eq!(sign_test_order(5), None);
+        assert_eq!(
+            [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(ordinal),
+            ["1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st"]
+        );
+    }
+
+    /// Three of sixteen blocks switch failure mode between the speeds (three, two and a half
+    /// times the force, and 0.4 times): the mean and the typical (geometric-mean) change follow
+    /// them and cannot tell, while the median finds a 6% drop of the other thirteen, and finds
+    /// nothing where they did not move.
+    #[test]
+    fn the_median_specimen_finds_a_change_under_failure_mode_switches_and_none_without_one() {
+        let study = shipped();
+        let v = study.point_load.speed;
+        let (seeds, base) = base16();
+        let at_half = |factor: f64| -> Vec<f64> {
+            jittered(&base, 0.003)
+                .iter()
+                .enumerate()
+                .map(|(k, b)| match k {
+                    2 => 3.0 * b,
+                    7 => 2.5 * b,
+                    12 => 0.4 * b,
+                    _ => factor * b,
+                })
+                .collect()
+        };
+        let pl = |mut l: SweepLine| {
+            l.test = "pl".into();
+            l.unit = "kN".into();
+            l
+        };
+        let s = sweep(vec![
+            pl(line("speed", v, &seeds, &base)),
+            pl(line("speed", 0.5 * v, &seeds, &at_half(0.94))),
+        ])
+        .unwrap();
+        let m = median_change(&s, v, 0.5 * v).unwrap();
+        assert!((m.relative + 0.06).abs() < 0.004, "{m:?}");
+        assert!(m.interval.1 < -0.03 && m.n == 16 && m.k == 4, "{m:?}");
+        let c = change(&s, v, 0.5 * v).unwrap();
+        assert!(
+            matches!(verdict(&c, RATE_TOLERANCE), Verdict::Unresolved { .. }),
+            "{c:?}"
+        );
+        let t = typical_change(&s, v, 0.5 * v).unwrap();
+        assert!(
+            matches!(verdict(&t, RATE_TOLERANCE), Verdict::Unresolved { .. }),
+            "{t:?}"
+        );
+        let text = statement(&study, &s).unwrap();
+        assert!(
+            text.contains("The median specimen (the median of the paired ratios): -6.0%")
+                && text.contains("the 4th smallest and largest of 16 ratios")
+                && text.ends_with("[s.jsonl, config abcdef012345, commit c0ffee]")
+                && text.contains("distribution-free): outside the 3% criterion"),
+            "{text}"
+        );
+        let s = sweep(vec![
+            pl(line("speed", v, &seeds, &base)),
+            pl(line("speed", 0.5 * v, &seeds, &at_half(1.0))),
+        ])
+        .unwrap();
+        let m = median_change(&s, v, 0.5 * v).unwrap();
+        assert!(m.interval.0 > -0.03 && m.interval.1 < 0.03, "{m:?}");
+        assert!(statement(&study, &s)
+            .unwrap()
+            .contains("distribution-free): within the 3% criterion"));
+        // A disc-size sweep has no pairs, so no median change.
+        let r = sweep(vec![
+            line("rmin", 0.7, &seeds, &base),
+            line("rmin", 0.495, &seeds, &base),
+        ])
+        .unwrap();
+        assert_eq!(median_change(&r, 0.7, 0.495), None);
     }
 
     /// Sixteen specimens: `BASE` and its first four again, 10% stronger.
