@@ -87,9 +87,10 @@ enum Command {
         calibrated: bool,
     },
     /// State every convergence study in the config's `report.studies_dir` as the report does:
-    /// the pooled mean per value, the change with its standard error and 95% interval, and
-    /// the verdict on the pipeline's own speed and disc size (against the calibrated
-    /// configuration when the config's calibration is on).
+    /// the pooled mean per value, the change with its standard error and 95% interval (for a
+    /// paired sweep also the typical and the median specimen's), and the verdict on the
+    /// pipeline's own speed, disc size and timestep (against the calibrated configuration
+    /// when the config's calibration is on).
     Studies {
         #[arg(long, default_value = "pipeline.toml")]
         config: PathBuf,
