@@ -76,18 +76,25 @@ fn small_truth() -> (RawConfig, PathBuf) {
 #[test]
 #[ignore = "4.5 min; the eight-specimen test runs in its place"]
 fn calibration_with_two_specimens_per_test_recovers_the_parameters_behind_synthetic_targets() {
-    recovers(2, None, 4, 0.15);
+    recovers(2, None, 4, 0.15, 0.01);
 }
 
 /// The criterion, every knob within 5%, on eight specimens per test: the targets'
 /// own scatter, which sets the two-specimen test's error (above), falls by half. Measured in
-/// session 24 (18.8 min as a test, 1,312 simulations, objective 0.00016): modulus +0.49%, joint
-/// stiffness -1.27%, matrix cohesion -1.26%, joint tensile strength -0.39%; search SEs 0.3%,
-/// 0.7%, 3.0%, 1.6% (`studies/recovery-noise-s24/`). The same to the bit in session 27, in
-/// 829 s on the 2 cores (1,709 CPU-s), when it joined the suite: the longest test in CI.
+/// session 24 with the search stopping once every target is within 1% (18.8 min as a test,
+/// 1,312 simulations, objective 0.00016): modulus +0.49%, joint stiffness -1.27%, matrix
+/// cohesion -1.26%, joint tensile strength -0.39%; search SEs 0.3%, 0.7%, 3.0%, 1.6%
+/// (`studies/recovery-noise-s24/`). The same to the bit in session 27, in 829 s on the 2 cores
+/// (1,709 CPU-s), when it joined the suite: the longest test in CI. Its trace had every target
+/// within about 1% at its 34th evaluation (of 46) and then spent 12 more to gain 0.00003 of
+/// objective, below the targets' own noise (their scatter about the response surface, 0.5-2.5%
+/// in the precision record). Since session 30 the search stops at every target within 2%: the
+/// same 34 evaluations to the bit (values and group means), then the stop (928 simulations,
+/// 29% fewer; 1,550 s on a machine shared with two other jobs), with the modulus +0.36%, the
+/// joint stiffness -1.28%, the matrix cohesion +0.73% and the joint tensile strength -1.33%.
 #[test]
 fn calibration_with_eight_specimens_per_test_recovers_every_parameter_within_5_percent() {
-    recovers(8, None, 4, 0.05);
+    recovers(8, None, 4, 0.05, 0.02);
 }
 
 /// The two-stage calibration (`calibration.coarse_scale`, not shipped: README): a coarse
@@ -101,7 +108,7 @@ fn calibration_with_eight_specimens_per_test_recovers_every_parameter_within_5_p
 #[test]
 #[ignore = "8 min; the two-stage mode is not shipped (README)"]
 fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
-    let out = recovers(1, Some(0.8), 16, 0.05);
+    let out = recovers(1, Some(0.8), 16, 0.05, 0.01);
     // Both stages ran, and the answer is the full-size stage's.
     assert!(
         out.coarse_iterations >= 2 && out.history.len() > out.coarse_iterations,
@@ -113,12 +120,14 @@ fn a_two_stage_calibration_recovers_the_parameters_behind_synthetic_targets() {
 
 /// Recovers the truth of [`small_truth`] from its own targets on `n_seeds` specimens per test,
 /// in one stage (`coarse: None`) or in two, the stiffnesses within 5% and the two strengths
-/// within `strength_bound`; returns the outcome.
+/// within `strength_bound`, the search stopping once every target is within
+/// `search_tolerance` (or at its other stops); returns the outcome.
 fn recovers(
     n_seeds: usize,
     coarse: Option<f64>,
     fine_iterations: usize,
     strength_bound: f64,
+    search_tolerance: f64,
 ) -> Outcome {
     let (truth, path) = small_truth();
     let knobs = vec![
@@ -137,7 +146,7 @@ fn recovers(
         seeds: seeds.clone(),
         point_load_seeds: seeds.clone(),
         targets: Targets { values: [1.0; 6] },
-        tolerance: 0.01,
+        tolerance: search_tolerance,
         max_iterations: 12,
         config_values: true_values.clone(),
         start: None,
