@@ -515,7 +515,7 @@ fn halving_the_timestep_leaves_the_elastic_response_and_the_mean_ucs() {
             half.invalidate();
             let a = run_ucs(w, &s.ucs, |_| {}).unwrap().0;
             let (b, wb) = run_ucs(half, &s.ucs, |_| {}).unwrap();
-            assert!((wb.params.dt_safety - 0.35).abs() < 1e-12);
+            assert!((wb.params.dt_safety - 0.5 * s.sim.dt_safety).abs() < 1e-12);
             let e = 0.1 * a.strain_at_peak;
             let (sa, sb) = (stress_at(&a.curve, e), stress_at(&b.curve, e));
             eprintln!(
