@@ -2248,17 +2248,7 @@ mod tests {
             false
         });
         let mut run = |x0: Vec<f64>| {
-            search(
-                &problem,
-                None,
-                x0,
-                None,
-                12,
-                "",
-                &mut eval,
-                &ProgressBar::hidden(),
-            )
-            .expect("the synthetic problem has no failures")
+            one_stage(&problem, x0, 12, &mut eval).expect("the synthetic problem has no failures")
         };
         let stage = run(x0);
         assert_eq!(outside.get(), 0, "no point outside the bound was run");
@@ -2329,17 +2319,7 @@ mod tests {
         };
         // Every strength 40% high; one iteration: the start and the similarity steps only.
         let x0: Vec<f64> = star.iter().map(|s| s * 1.4).collect();
-        let stage = search(
-            &problem,
-            None,
-            x0,
-            None,
-            1,
-            "",
-            &mut eval,
-            &ProgressBar::hidden(),
-        )
-        .unwrap();
+        let stage = one_stage(&problem, x0, 1, &mut eval).unwrap();
         assert_eq!(evaluations.get(), 2, "the start and one similarity step");
         let r = problem.residuals(&stage.best.sims);
         assert!(r.iter().skip(2).all(|x| x.abs() < 1e-9), "{r:?}");
@@ -2347,6 +2327,26 @@ mod tests {
             (r[0] - 0.3).abs() < 1e-12 && (r[1] - 0.3).abs() < 1e-12,
             "{r:?}"
         );
+    }
+
+    /// One search stage on `problem`'s own specimens from `x0` (no coarse Jacobian, no
+    /// progress bar): what every test of the search runs.
+    fn one_stage(
+        problem: &Problem,
+        x0: Vec<f64>,
+        max_iterations: usize,
+        eval: &mut impl FnMut(&Problem, &[Vec<f64>]) -> anyhow::Result<Vec<Evaluation>>,
+    ) -> anyhow::Result<Stage> {
+        search(
+            problem,
+            None,
+            x0,
+            None,
+            max_iterations,
+            "",
+            eval,
+            &ProgressBar::hidden(),
+        )
     }
 
     /// A synthetic calibration problem, linear in log space: the log residuals are
@@ -2476,17 +2476,7 @@ mod tests {
             batches.borrow_mut().push(points.to_vec());
             inner(p, points)
         };
-        search(
-            &problem,
-            None,
-            x0.clone(),
-            None,
-            2,
-            "",
-            &mut eval,
-            &ProgressBar::hidden(),
-        )
-        .unwrap();
+        one_stage(&problem, x0.clone(), 2, &mut eval).unwrap();
         let batches = batches.into_inner();
         let jac = batches
             .iter()
@@ -2520,17 +2510,8 @@ mod tests {
             met.set(met.get() + usize::from(fails));
             fails
         });
-        let stage = search(
-            &problem,
-            None,
-            x0,
-            None,
-            8,
-            "",
-            &mut eval,
-            &ProgressBar::hidden(),
-        )
-        .expect("a failed difference point does not abort the search");
+        let stage = one_stage(&problem, x0, 8, &mut eval)
+            .expect("a failed difference point does not abort the search");
         assert!(stage.best.ok());
         assert_eq!(stage.stop, "every target within tolerance");
         for (k, (x, s)) in stage.best.values.iter().zip(&star).enumerate() {
@@ -2645,17 +2626,8 @@ mod tests {
                 .map(|(e, v)| p.score(v.clone(), e.sims, e.failures))
                 .collect())
         };
-        let stage = search(
-            &off,
-            None,
-            x0,
-            None,
-            8,
-            "",
-            &mut lifted,
-            &ProgressBar::hidden(),
-        )
-        .expect("the synthetic problem has no failures");
+        let stage =
+            one_stage(&off, x0, 8, &mut lifted).expect("the synthetic problem has no failures");
         assert_eq!(stage.stop, "every target within tolerance");
         assert_eq!(stage.best.values.len(), 2);
         let e = stage.best.sims;
@@ -2679,19 +2651,10 @@ mod tests {
         assert_eq!(e.objective, f64::INFINITY);
 
         let mut eval = synthetic(&problem, |_| true);
-        let err = search(
-            &problem,
-            None,
-            problem.config_values.clone(),
-            None,
-            4,
-            "",
-            &mut eval,
-            &ProgressBar::hidden(),
-        )
-        .err()
-        .expect("nothing to search from")
-        .to_string();
+        let err = one_stage(&problem, problem.config_values.clone(), 4, &mut eval)
+            .err()
+            .expect("nothing to search from")
+            .to_string();
         assert!(
             err.contains("start point")
                 && err.contains("matrix.emod_gpa = ")
