@@ -13,8 +13,12 @@ fn main() {
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_else(|| "unknown".into());
     let dirty = std::process::Command::new("git")
-        // Generated outputs (the shipped report) do not make the code dirty.
+        // Generated outputs (the shipped report) do not make the code dirty. Read-only:
+        // a plain `git status` refreshes and rewrites .git/index (in a fresh clone it does),
+        // after this script's start, so the next cargo command reran it and rebuilt the
+        // crate (43 s in CI between `cargo test` and `cargo run`).
         .args([
+            "--no-optional-locks",
             "status",
             "--porcelain",
             "--untracked-files=no",
