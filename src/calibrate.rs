@@ -1570,6 +1570,11 @@ pub struct SearchPrecision {
     pub target_noise: [f64; 6],
     /// Standard error of each knob's log (about its relative standard error), in knob order.
     pub knob_se: Vec<f64>,
+    /// The surface's slopes: for each target, `d ln(target) / d ln(knob)` in knob order
+    /// (empty for a target not fitted). What the miss diagnosis ([`crate::analysis::misses`])
+    /// reads.
+    #[serde(default)]
+    pub slopes: Vec<Vec<f64>>,
 }
 
 /// The [`SearchPrecision`] of `best` from the evaluated points `trace` (every knob's value in
@@ -1635,14 +1640,17 @@ pub fn search_precision(
     ));
     let cov = &g * sigma2 * g.transpose();
     let mut target_noise = [f64::NAN; 6];
+    let mut slopes = vec![Vec::new(); 6];
     for (c, &t) in fitted.iter().enumerate() {
         target_noise[t] = noise[c];
+        slopes[t] = (0..n).map(|k| coef[(k + 1, c)]).collect();
     }
     Some(SearchPrecision {
         points: m,
         radius,
         target_noise,
         knob_se: (0..n).map(|k| cov[(k, k)].max(0.0).sqrt()).collect(),
+        slopes,
     })
 }
 
@@ -1712,6 +1720,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
             let target = problem.targets.values[k] * f;
             let achieved = out.best.sims[k] * f;
             let tolerance = problem.tolerance * target.abs();
+            let surface = out.precision.as_ref().filter(|p| !p.slopes[k].is_empty());
             CalibrationTarget {
                 name: TARGET_NAMES[k].to_string(),
                 unit: unit.to_string(),
@@ -1719,6 +1728,9 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 achieved,
                 tolerance,
                 hit: (achieved - target).abs() <= tolerance,
+                slopes: surface.map(|p| p.slopes[k].clone()),
+                noise: surface.map(|p| p.target_noise[k]),
+                why: None,
             }
         })
         .collect();
@@ -1813,6 +1825,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 coarse: iteration < out.coarse_iterations,
             })
             .collect(),
+        surface_radius: out.precision.as_ref().map(|p| p.radius),
     }
 }
 
@@ -2434,6 +2447,17 @@ mod tests {
                     || expect.is_nan() && p.target_noise[t].is_nan(),
                 "{t}: {p:?}"
             );
+        }
+        // The slopes are the design's: knob k moves target k alone, by s_k.
+        for t in 0..6 {
+            if !problem.fitted[t] {
+                assert!(p.slopes[t].is_empty(), "{t}: {p:?}");
+                continue;
+            }
+            for k in 0..n {
+                let expect = if k == t { s[k] } else { 0.0 };
+                assert!((p.slopes[t][k] - expect).abs() < 1e-9, "{t} {k}: {p:?}");
+            }
         }
         // Each knob moves its own target alone: SE = noise / sensitivity.
         for k in 0..n {

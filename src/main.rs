@@ -222,7 +222,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     p.name, p.initial, p.calibrated, p.unit
                 );
             }
-            for t in &file.record.targets {
+            let mut record = file.record.clone();
+            shale_dem::analysis::misses::explain(&mut record);
+            for t in &record.targets {
                 println!(
                     "{:<24} lab {:>9.4} sim {:>9.4} {:<4} {}",
                     t.name,
@@ -231,6 +233,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     t.unit,
                     if t.hit { "hit" } else { "MISSED" }
                 );
+                if let Some(why) = &t.why {
+                    println!("    {why}");
+                }
             }
             println!(
                 "{} simulations, {:.0} s -> {}",

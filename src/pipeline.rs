@@ -1578,7 +1578,11 @@ pub fn report_input(
         anisotropy,
         micro_parameters: micro_parameters(primary.study),
         discrepancy: Vec::new(),
-        calibration: run.calibrated.as_ref().map(|c| c.file.record.clone()),
+        calibration: run.calibrated.as_ref().map(|c| {
+            let mut record = c.file.record.clone();
+            crate::analysis::misses::explain(&mut record);
+            record
+        }),
         protocols: if run.calibrated.is_some() {
             protocols
         } else {
@@ -1741,6 +1745,9 @@ mod limits_tests {
             achieved,
             tolerance: 0.05 * target,
             hit: (achieved - target).abs() <= 0.05 * target,
+            slopes: None,
+            noise: None,
+            why: None,
         }
     }
 
@@ -1761,6 +1768,7 @@ mod limits_tests {
                 target("E perpendicular", 7.13, e_model[1]),
             ],
             iterations: Vec::new(),
+            surface_radius: None,
         }
     }
 

@@ -283,6 +283,9 @@ fn fixture_calibration() -> Calibration {
         achieved,
         tolerance,
         hit: (achieved - target).abs() <= tolerance,
+        slopes: None,
+        noise: None,
+        why: None,
     };
     Calibration {
         method: "TEST FIXTURE: made-up numbers standing in for a calibration run.".to_string(),
@@ -303,6 +306,7 @@ fn fixture_calibration() -> Calibration {
                 coarse: i < 10,
             })
             .collect(),
+        surface_radius: None,
     }
 }
 

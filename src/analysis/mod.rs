@@ -1,9 +1,11 @@
 //! Analysis of lab and simulated results: summary statistics, the R2 budget of a prediction
-//! (with the t and F distributions its tests need) and the lab-data audit.
+//! (with the t and F distributions its tests need), the lab-data audit and why a
+//! calibration missed a target.
 
 pub mod audit;
 pub mod budget;
 pub mod dist;
+pub mod misses;
 pub mod redraw;
 pub mod stats;
 

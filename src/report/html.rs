@@ -179,6 +179,8 @@ struct TargetRow {
     tolerance: String,
     rel: String,
     hit: bool,
+    /// Why it was missed (`analysis::misses`), for a missed target.
+    why: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -220,6 +222,8 @@ struct CalibrationView {
     coarse_first: String,
     coarse_last: String,
     targets: Vec<TargetRow>,
+    /// Whether any target carries a `why`.
+    missed_why: bool,
     parameters: Vec<ParameterRow>,
     objective_svg: Option<String>,
 }
@@ -917,8 +921,10 @@ fn build_view(input: &ReportInput, figures: &Figures) -> Result<View> {
                         signed(t.achieved - t.target, 3)
                     },
                     hit: t.hit,
+                    why: t.why.clone(),
                 })
                 .collect(),
+            missed_why: cal.targets.iter().any(|t| t.why.is_some()),
             parameters: cal
                 .parameters
                 .iter()

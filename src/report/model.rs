@@ -382,6 +382,18 @@ pub struct CalibrationTarget {
     pub tolerance: f64,
     /// Whether `|achieved - target| <= tolerance`.
     pub hit: bool,
+    /// The search's local response surface at the calibrated point: `d ln(achieved) /
+    /// d ln(parameter)` for each of `Calibration::parameters`, in their order (`None`: no
+    /// surface was measured, or the target was not fitted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slopes: Option<Vec<f64>>,
+    /// The scatter (SD of the log) of nearby points about that surface.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<f64>,
+    /// Why a missed target was missed ([`crate::analysis::misses`]), filled when the record is
+    /// read for a report (a calibration writes none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub why: Option<String>,
 }
 
 /// The objective after one calibration iteration.
@@ -408,6 +420,10 @@ pub struct Calibration {
     pub targets: Vec<CalibrationTarget>,
     /// Objective per iteration.
     pub iterations: Vec<CalibrationIteration>,
+    /// The distance (in the log of any parameter) from the calibrated point within which lie
+    /// the points the targets' `slopes` were fitted over (`None`: no surface).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface_radius: Option<f64>,
 }
 
 /// Whether a protocol's simulated values are predictions or were fitted to the very values

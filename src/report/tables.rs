@@ -564,7 +564,7 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
         tables.push(cp);
         let mut ct = CsvTable::new(
             "calibration_targets.csv",
-            &["name", "unit", "target", "achieved", "tolerance", "hit"],
+            &["name", "unit", "target", "achieved", "tolerance", "hit", "why_missed"],
         );
         for t in &cal.targets {
             ct.push(vec![
@@ -574,6 +574,7 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
                 csv_num(t.achieved),
                 csv_num(t.tolerance),
                 t.hit.to_string(),
+                t.why.clone().unwrap_or_default(),
             ]);
         }
         tables.push(ct);

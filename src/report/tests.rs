@@ -126,6 +126,9 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
                 achieved: 11.9,
                 tolerance: 0.5,
                 hit: true,
+                slopes: None,
+                noise: None,
+                why: None,
             },
             CalibrationTarget {
                 name: "UCS perpendicular".to_string(),
@@ -134,6 +137,9 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
                 achieved: 20.0,
                 tolerance: 1.0,
                 hit: false,
+                slopes: None,
+                noise: None,
+                why: None,
             },
         ],
         iterations: (0..8)
@@ -143,6 +149,7 @@ pub(crate) fn fixture(with_calibration: bool) -> ReportInput {
                 coarse: false,
             })
             .collect(),
+        surface_radius: None,
     });
     ReportInput {
         provenance: Provenance {
