@@ -28,7 +28,9 @@ const NOISE_MULTIPLE: f64 = 2.0;
 /// or down (a log step over `ln 10`).
 const INSENSITIVE_FACTOR: f64 = 10.0;
 
-/// A target counts as pushed further out when its log residual grows by more than this (1%).
+/// A target counts as pushed further out when its log residual grows by more than this (1%)
+/// and by more than `NOISE_MULTIPLE` times its own scatter about the surface (a smaller
+/// growth is not resolved by the surface).
 const WORSE_BY: f64 = 0.01;
 
 /// What keeps one missed target from its tolerance.
@@ -58,7 +60,7 @@ pub enum Miss {
 /// The diagnosis of each of `c.targets` (`None` for a target hit, or one with no surface).
 pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
     let n = c.parameters.len();
-    // The targets on the surface: (index, log residual, log tolerance, slopes).
+    // The targets on the surface: (index, log residual, relative tolerance, slopes).
     let on: Vec<(usize, f64, f64, &[f64])> = c
         .targets
         .iter()
@@ -112,7 +114,11 @@ pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
                 .filter_map(|&&(j, rj, tolj, sj)| {
                     let after = rj + sj.iter().zip(&step).map(|(a, b)| a * b).sum::<f64>();
                     let out = after > (1.0 + tolj).ln() || after < (1.0 - tolj).ln();
-                    (out && after.abs() > rj.abs() + WORSE_BY).then_some((j, rj, after))
+                    let resolved = c.targets[j]
+                        .noise
+                        .filter(|v| v.is_finite())
+                        .map_or(WORSE_BY, |v| WORSE_BY.max(NOISE_MULTIPLE * v));
+                    (out && after.abs() > rj.abs() + resolved).then_some((j, rj, after))
                 })
                 .collect();
             worsened.sort_by(|a, b| (b.2.abs() - b.1.abs()).total_cmp(&(a.2.abs() - a.1.abs())));
@@ -234,8 +240,8 @@ pub fn explain(c: &mut Calibration) {
                 ),
                 Some(Miss::Conflict { step, worsened }) => format!(
                     "In conflict: on the search's response surface, the least-cost step to its \
-                     tolerance ({}) moves {}. The calibrated point is the least-squares \
-                     compromise; the parameters searched cannot give both.",
+                     tolerance ({}) moves {}. The calibrated point is their least-squares \
+                     compromise: the parameters searched cannot satisfy them together.",
                     moves(c, step),
                     worsened
                         .iter()
@@ -326,6 +332,12 @@ mod tests {
         assert!((worsened[0].2 - (0.8f64 * 1.05 / 1.2).ln()).abs() < 1e-6);
         assert!(matches!(d[1], Some(Miss::Conflict { .. })));
         assert_eq!(d[2], None, "a hit target is not diagnosed");
+        // Y pushed out by less than twice its own scatter about the surface is not named:
+        // the surface does not resolve that growth.
+        let mut noisy = c.clone();
+        noisy.targets[1].noise = Some(0.5 * (1.2f64 / 1.05).ln() + 1e-6);
+        noisy.targets[1].achieved = 10.0 * 0.5; // outside the noise band itself
+        assert!(matches!(diagnose(&noisy)[0], Some(Miss::Reachable { .. })));
     }
 
     /// The same miss with the other target on its own parameter: nothing is in the way, so
