@@ -6,8 +6,8 @@
 //! points about it (`calibrate::SearchPrecision`). On that surface a missed target is one of:
 //! - **noise**: it is off by less than twice the scatter between nearby points, so no step the
 //!   search can take resolves it on its specimens;
-//! - **insensitive**: no searched parameter moves it: closing the gap alone would take the
-//!   parameters more than ten times up or down;
+//! - **insensitive**: no searched parameter moves it: the smallest step (in the logs) that
+//!   closes the gap alone takes a parameter more than ten times up or down;
 //! - **in conflict**: bringing it to its tolerance edge at the least cost to the others (a
 //!   least-squares step under that one constraint) pushes another target out of its tolerance
 //!   or further out: the fit is their compromise, and the parameters searched cannot give both;
@@ -24,8 +24,8 @@ use nalgebra::{DMatrix, DVector};
 /// points about the surface (about a 95% band).
 const NOISE_MULTIPLE: f64 = 2.0;
 
-/// A target is insensitive when closing it alone takes a parameter more than this factor up
-/// or down (a log step over `ln 10`).
+/// A target is insensitive when the smallest step (in the logs) that closes it alone takes a
+/// parameter more than this factor up or down.
 const INSENSITIVE_FACTOR: f64 = 10.0;
 
 /// A target counts as pushed further out when its log residual grows by more than this (1%)
@@ -38,9 +38,9 @@ const WORSE_BY: f64 = 0.01;
 pub enum Miss {
     /// Off by `miss` (log) with nearby points scattering by `noise` (SD of the log).
     Noise { miss: f64, noise: f64 },
-    /// The largest slope is `slope`, on parameter `parameter`; closing the gap alone takes the
-    /// parameters up to `factor` times up or down. `stiffness_held`: the target is a modulus
-    /// and no stiffness was searched.
+    /// The largest slope is `slope`, on parameter `parameter`; the smallest step (in the logs)
+    /// that closes the gap alone moves that parameter `factor` times up or down.
+    /// `stiffness_held`: the target is a modulus and no stiffness was searched.
     Insensitive {
         slope: f64,
         parameter: usize,
@@ -91,15 +91,20 @@ pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
                     return Some(Miss::Noise { miss: r, noise });
                 }
             }
-            // The smallest step that closes the gap alone.
+            // The smallest step that closes the gap alone, `s (edge - r) / |s|^2`, moves the
+            // parameter of the largest slope the most.
             let norm2: f64 = s.iter().map(|v| v * v).sum();
             let (parameter, slope) = s
                 .iter()
                 .copied()
                 .enumerate()
                 .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
-            let alone = (edge - r).abs() / norm2.sqrt();
-            if norm2 == 0.0 || alone > INSENSITIVE_FACTOR.ln() {
+            let alone = if norm2 > 0.0 {
+                (edge - r).abs() * slope.abs() / norm2
+            } else {
+                f64::INFINITY
+            };
+            if alone > INSENSITIVE_FACTOR.ln() {
                 return Some(Miss::Insensitive {
                     slope,
                     parameter,
@@ -224,8 +229,8 @@ pub fn explain(c: &mut Calibration) {
                     stiffness_held,
                 }) => format!(
                     "No searched parameter moves it: its largest slope is {slope:.3} (d ln / d \
-                     ln {}), so reaching its tolerance alone would take the parameters {} \
-                     times up or down.{}",
+                     ln {}), so the smallest step (in the logs) to its tolerance would take \
+                     that parameter {} times up or down.{}",
                     c.parameters[*parameter].name,
                     if *factor > 1e3 {
                         "over a thousand".to_string()
@@ -378,7 +383,8 @@ mod tests {
             panic!()
         };
         assert_eq!(parameter, 1);
-        let expect = ((1.6f64 / 1.05).ln() / (0.01f64.powi(2) + 0.02f64.powi(2)).sqrt()).exp();
+        // The minimal-norm step s d / |s|^2 moves `b` by d 0.02 / 0.0005 in the log.
+        let expect = ((1.6f64 / 1.05).ln() * 0.02 / (0.01f64.powi(2) + 0.02f64.powi(2))).exp();
         assert!((factor / expect - 1.0).abs() < 1e-9, "{factor} {expect}");
         assert!(stiffness_held);
         c.parameters[0].unit = "GPa".into();
