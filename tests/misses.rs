@@ -46,7 +46,10 @@ fn a_step_beyond_the_surface_is_marked_as_an_extrapolation() {
     assert!((step[0] - (1.05f64 / 3.0).ln()).abs() < 1e-6, "{step:?}");
     explain(&mut far);
     let why = far.targets[0].why.clone().unwrap();
-    assert!(why.contains("a x0.35") && why.contains("an extrapolation"), "{why}");
+    assert!(
+        why.contains("a x0.35") && why.contains("an extrapolation"),
+        "{why}"
+    );
     // The same step inside a radius of 1.1, or with no radius recorded: not marked.
     for radius in [Some(1.1), None] {
         let mut c = one_target(3.0, radius);
@@ -57,5 +60,9 @@ fn a_step_beyond_the_surface_is_marked_as_an_extrapolation() {
     // A step well inside: not marked.
     let mut near = one_target(1.2, Some(1.0));
     explain(&mut near);
-    assert!(!near.targets[0].why.clone().unwrap().contains("extrapolation"));
+    assert!(!near.targets[0]
+        .why
+        .clone()
+        .unwrap()
+        .contains("extrapolation"));
 }

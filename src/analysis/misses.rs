@@ -85,7 +85,11 @@ pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
                 return None;
             }
             let &(_, r, tol, s) = on.iter().find(|o| o.0 == k)?;
-            let edge = if r > 0.0 { (1.0 + tol).ln() } else { (1.0 - tol).ln() };
+            let edge = if r > 0.0 {
+                (1.0 + tol).ln()
+            } else {
+                (1.0 - tol).ln()
+            };
             if let Some(noise) = t.noise.filter(|v| v.is_finite()) {
                 if r.abs() <= NOISE_MULTIPLE * noise {
                     return Some(Miss::Noise { miss: r, noise });
@@ -179,9 +183,9 @@ fn pct(r: f64) -> String {
 fn moves(c: &Calibration, step: &[f64]) -> String {
     let far = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
     let beyond = match c.surface_radius {
-        Some(radius) if far > radius => format!(
-            " (beyond the exp(+-{radius}) the surface was fitted over: an extrapolation)"
-        ),
+        Some(radius) if far > radius => {
+            format!(" (beyond the exp(+-{radius}) the surface was fitted over: an extrapolation)")
+        }
         _ => String::new(),
     };
     let parts: Vec<String> = c
@@ -361,7 +365,10 @@ mod tests {
         assert!(step[1].abs() < 1e-6, "{step:?}");
         explain(&mut c);
         let why = c.targets[0].why.as_deref().unwrap();
-        assert!(why.starts_with("Reachable") && why.contains("a x0.88"), "{why}");
+        assert!(
+            why.starts_with("Reachable") && why.contains("a x0.88"),
+            "{why}"
+        );
         assert_eq!(c.targets[1].why, None);
     }
 
@@ -412,6 +419,10 @@ mod tests {
         let mut c = calibration(vec![t]);
         assert_eq!(diagnose(&c), vec![None]);
         explain(&mut c);
-        assert!(c.targets[0].why.as_deref().unwrap().starts_with("Not diagnosed"));
+        assert!(c.targets[0]
+            .why
+            .as_deref()
+            .unwrap()
+            .starts_with("Not diagnosed"));
     }
 }

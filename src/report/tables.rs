@@ -564,7 +564,15 @@ pub(crate) fn build(input: &ReportInput, figures: &Figures) -> Vec<CsvTable> {
         tables.push(cp);
         let mut ct = CsvTable::new(
             "calibration_targets.csv",
-            &["name", "unit", "target", "achieved", "tolerance", "hit", "why_missed"],
+            &[
+                "name",
+                "unit",
+                "target",
+                "achieved",
+                "tolerance",
+                "hit",
+                "why_missed",
+            ],
         );
         for t in &cal.targets {
             ct.push(vec![

@@ -510,9 +510,17 @@ fn calibration_renders_only_when_present() {
     write_report(&explained, &t.path).expect("with a diagnosis");
     let why = html_of(&t.path);
     assert!(why.contains("Why the missed targets were missed"));
-    assert!(why.contains("<strong>UCS perpendicular</strong> (\u{2212}11.4\u{202f}%): In conflict: &lt;moves&gt;"));
+    assert!(why.contains(
+        "<strong>UCS perpendicular</strong> (\u{2212}11.4\u{202f}%): In conflict: &lt;moves&gt;"
+    ));
     let csv = std::fs::read_to_string(t.path.join("tables/calibration_targets.csv")).unwrap();
-    assert!(csv.lines().nth(2).unwrap().ends_with(",false,In conflict: <moves> UCS parallel"), "{csv}");
+    assert!(
+        csv.lines()
+            .nth(2)
+            .unwrap()
+            .ends_with(",false,In conflict: <moves> UCS parallel"),
+        "{csv}"
+    );
     write_report(&fixture(false), &t.path).expect("without");
     let without = html_of(&t.path);
     assert!(!without.contains("id=\"calibration\""));
