@@ -57,20 +57,47 @@ pub enum Miss {
     Reachable { step: Vec<f64> },
 }
 
+/// A fitted target on the search's response surface.
+struct OnSurface<'a> {
+    /// Its index in `Calibration::targets`.
+    index: usize,
+    /// `ln(achieved / target)`.
+    r: f64,
+    /// Its tolerance relative to the target.
+    tol: f64,
+    /// `d ln(target) / d ln(parameter)`, in parameter order.
+    slopes: &'a [f64],
+}
+
+impl OnSurface<'_> {
+    /// The log residuals of its tolerance edges, low and high.
+    fn edges(&self) -> (f64, f64) {
+        ((1.0 - self.tol).ln(), (1.0 + self.tol).ln())
+    }
+
+    /// Its log residual after the log step `d` of the parameters.
+    fn after(&self, d: &[f64]) -> f64 {
+        self.r + self.slopes.iter().zip(d).map(|(a, b)| a * b).sum::<f64>()
+    }
+}
+
 /// The diagnosis of each of `c.targets` (`None` for a target hit, or one with no surface).
 pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
     let n = c.parameters.len();
-    // The targets on the surface: (index, log residual, relative tolerance, slopes).
-    let on: Vec<(usize, f64, f64, &[f64])> = c
+    let on: Vec<OnSurface> = c
         .targets
         .iter()
         .enumerate()
-        .filter_map(|(k, t)| {
-            let s = t.slopes.as_deref().filter(|s| s.len() == n)?;
+        .filter_map(|(index, t)| {
+            let slopes = t.slopes.as_deref().filter(|s| s.len() == n)?;
             let ok = t.target > 0.0 && t.achieved > 0.0 && t.tolerance >= 0.0;
             let tol = t.tolerance / t.target;
-            (ok && tol < 1.0 && s.iter().all(|v| v.is_finite()))
-                .then(|| (k, (t.achieved / t.target).ln(), tol, s))
+            (ok && tol < 1.0 && slopes.iter().all(|v| v.is_finite())).then(|| OnSurface {
+                index,
+                r: (t.achieved / t.target).ln(),
+                tol,
+                slopes,
+            })
         })
         .collect();
     let stiffness_searched = c
@@ -84,12 +111,10 @@ pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
             if t.hit {
                 return None;
             }
-            let &(_, r, tol, s) = on.iter().find(|o| o.0 == k)?;
-            let edge = if r > 0.0 {
-                (1.0 + tol).ln()
-            } else {
-                (1.0 - tol).ln()
-            };
+            let me = on.iter().find(|o| o.index == k)?;
+            let (r, s) = (me.r, me.slopes);
+            let (low, high) = me.edges();
+            let edge = if r > 0.0 { high } else { low };
             if let Some(noise) = t.noise.filter(|v| v.is_finite()) {
                 if r.abs() <= NOISE_MULTIPLE * noise {
                     return Some(Miss::Noise { miss: r, noise });
@@ -116,18 +141,22 @@ pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
                     stiffness_held: t.unit == "GPa" && !stiffness_searched,
                 });
             }
-            let others: Vec<&(usize, f64, f64, &[f64])> = on.iter().filter(|o| o.0 != k).collect();
-            let step = least_cost_step(s, edge - r, &others);
+            let others: Vec<&OnSurface> = on.iter().filter(|o| o.index != k).collect();
+            // The smallest step is the fallback should the system be singular (it is not
+            // while `s` is not zero, which `alone` being finite guarantees).
+            let step = least_cost_step(s, edge - r, &others)
+                .unwrap_or_else(|| s.iter().map(|v| v * (edge - r) / norm2).collect());
             let mut worsened: Vec<(usize, f64, f64)> = others
                 .iter()
-                .filter_map(|&&(j, rj, tolj, sj)| {
-                    let after = rj + sj.iter().zip(&step).map(|(a, b)| a * b).sum::<f64>();
-                    let out = after > (1.0 + tolj).ln() || after < (1.0 - tolj).ln();
-                    let resolved = c.targets[j]
+                .filter_map(|o| {
+                    let after = o.after(&step);
+                    let (low, high) = o.edges();
+                    let resolved = c.targets[o.index]
                         .noise
                         .filter(|v| v.is_finite())
                         .map_or(WORSE_BY, |v| WORSE_BY.max(NOISE_MULTIPLE * v));
-                    (out && after.abs() > rj.abs() + resolved).then_some((j, rj, after))
+                    let out = after > high || after < low;
+                    (out && after.abs() > o.r.abs() + resolved).then_some((o.index, o.r, after))
                 })
                 .collect();
             worsened.sort_by(|a, b| (b.2.abs() - b.1.abs()).total_cmp(&(a.2.abs() - a.1.abs())));
@@ -143,17 +172,18 @@ pub fn diagnose(c: &Calibration) -> Vec<Option<Miss>> {
 /// The step `d` (log parameters) that moves the target of slopes `s` by `gap` while moving
 /// the `others` the least in the sum of their squared log residuals: the stationary point of
 /// `sum (r_j + s_j . d)^2 + 2 lambda (s . d - gap)`, a system of `n + 1` equations. A tiny
-/// ridge keeps it solvable when the others do not determine every direction.
-fn least_cost_step(s: &[f64], gap: f64, others: &[&(usize, f64, f64, &[f64])]) -> Vec<f64> {
+/// ridge keeps it solvable when the others do not determine every direction; `None` if it is
+/// singular all the same.
+fn least_cost_step(s: &[f64], gap: f64, others: &[&OnSurface]) -> Option<Vec<f64>> {
     let n = s.len();
     let mut m = DMatrix::<f64>::zeros(n + 1, n + 1);
     let mut rhs = DVector::<f64>::zeros(n + 1);
-    for &&(_, r, _, sj) in others {
+    for o in others {
         for a in 0..n {
             for b in 0..n {
-                m[(a, b)] += sj[a] * sj[b];
+                m[(a, b)] += o.slopes[a] * o.slopes[b];
             }
-            rhs[a] -= sj[a] * r;
+            rhs[a] -= o.slopes[a] * o.r;
         }
     }
     let scale = (0..n).map(|a| m[(a, a)]).fold(0.0, f64::max).max(1.0);
@@ -163,14 +193,8 @@ fn least_cost_step(s: &[f64], gap: f64, others: &[&(usize, f64, f64, &[f64])]) -
         m[(n, a)] = s[a];
     }
     rhs[n] = gap;
-    match m.lu().solve(&rhs) {
-        Some(x) => x.rows(0, n).iter().copied().collect(),
-        // Singular only if `s` is zero, which the caller ruled out: the minimal-norm step.
-        None => {
-            let norm2: f64 = s.iter().map(|v| v * v).sum();
-            s.iter().map(|v| v * gap / norm2).collect()
-        }
-    }
+    let x = m.lu().solve(&rhs)?;
+    Some(x.rows(0, n).iter().copied().collect())
 }
 
 /// A log residual as a signed percentage.
