@@ -269,8 +269,13 @@ impl Default for RawReport {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Study {
     pub seed: u64,
-    /// SHA-256 of the config file's bytes.
+    /// SHA-256 of the config file's bytes (of both files, with a calibration applied).
     pub config_sha256: String,
+    /// SHA-256 of what defines a simulation: the specimen, the contact models, the tests and
+    /// the engine, as parsed ([`model_sha256`]). Unlike `config_sha256` it does not change
+    /// with a comment, a path, the report or calibration settings, or the search record of a
+    /// calibration file, so a study of the same model is recognised as one.
+    pub model_sha256: String,
     pub config_path: PathBuf,
     pub lab_dir: PathBuf,
     pub cache_dir: PathBuf,
@@ -428,6 +433,7 @@ impl Study {
         Ok(Study {
             seed: raw.seed,
             config_sha256: sha,
+            model_sha256: model_sha256(&raw),
             config_path: path.to_path_buf(),
             lab_dir: base.join(&raw.lab.data_dir),
             cache_dir: base.join(&s.cache_dir),
@@ -590,10 +596,96 @@ fn matrix_model(
     }
 }
 
+/// SHA-256 (lowercase hex) of the sections of `raw` that define a simulation of a given
+/// specimen seed: `[specimen]` (without its cache folder), `[matrix]`, `[alternate_matrix]`,
+/// `[lamination]`, `[ucs_test]`, `[point_load_test]` and `[engine]`, as parsed and written
+/// back as JSON in their declared field order. Left out: the master seed (a study names its
+/// specimens' seeds), the lab, report and calibration settings, and everything a file holds
+/// that is not parsed (comments, layout).
+pub fn model_sha256(raw: &RawConfig) -> String {
+    #[derive(Serialize)]
+    struct Model<'a> {
+        specimen: RawSpecimen,
+        matrix: &'a RawMatrix,
+        alternate_matrix: &'a Option<RawMatrix>,
+        lamination: &'a RawLamination,
+        ucs_test: &'a RawUcs,
+        point_load_test: &'a RawPointLoad,
+        engine: &'a RawEngine,
+    }
+    let model = Model {
+        specimen: RawSpecimen {
+            cache_dir: String::new(),
+            ..raw.specimen.clone()
+        },
+        matrix: &raw.matrix,
+        alternate_matrix: &raw.alternate_matrix,
+        lamination: &raw.lamination,
+        ucs_test: &raw.ucs_test,
+        point_load_test: &raw.point_load_test,
+        engine: &raw.engine,
+    };
+    let json = serde_json::to_string(&model).expect("the config sections serialize");
+    format!("{:x}", Sha256::digest(json.as_bytes()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::simulate::TestKind;
+
+    /// The model hash names the simulation, not the file: a comment, the paths, the report
+    /// and calibration settings and the master seed leave it; any parameter of a model or a
+    /// test, the disc size or the timestep moves it.
+    #[test]
+    fn the_model_hash_follows_the_parameters_and_not_the_file() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let shipped = shipped();
+        let reparsed = |text: &str| {
+            let raw: RawConfig = toml::from_str(text).unwrap();
+            Study::from_raw(raw, &path, "unused".into()).unwrap()
+        };
+        let commented = reparsed(&format!("# a note\n{text}"));
+        assert_eq!(commented.model_sha256, shipped.model_sha256);
+        assert_eq!(shipped.model_sha256.len(), 64);
+        let with = |edit: &dyn Fn(&mut RawConfig)| {
+            let mut raw = shipped.raw.clone();
+            edit(&mut raw);
+            Study::from_raw(raw, &path, String::new())
+                .unwrap()
+                .model_sha256
+        };
+        let same: [&dyn Fn(&mut RawConfig); 5] = [
+            &|r| r.specimen.cache_dir = "elsewhere".into(),
+            &|r| r.lab.data_dir = "other-lab".into(),
+            &|r| r.report.out_dir = "other-reports".into(),
+            &|r| r.seed += 1,
+            &|r| r.calibration.get_or_insert_with(Default::default).seeds += 1,
+        ];
+        for (k, edit) in same.iter().enumerate() {
+            assert_eq!(
+                with(*edit),
+                shipped.model_sha256,
+                "edit {k} moved the model hash"
+            );
+        }
+        let other: [&dyn Fn(&mut RawConfig); 6] = [
+            &|r| r.matrix.tensile_mpa *= 1.0 + 1e-12,
+            &|r| r.lamination.spacing_mm = 6.0,
+            &|r| r.ucs_test.platen_speed_m_s /= 2.0,
+            &|r| r.point_load_test.tip_radius_mm = 4.0,
+            &|r| r.specimen.rmin_mm = 0.495,
+            &|r| r.engine.dt_safety = 0.35,
+        ];
+        for (k, edit) in other.iter().enumerate() {
+            assert_ne!(
+                with(*edit),
+                shipped.model_sha256,
+                "edit {k} left the model hash"
+            );
+        }
+    }
 
     fn shipped() -> Study {
         Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).unwrap()

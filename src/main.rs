@@ -397,6 +397,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     steps: runs.iter().map(|r| r.steps).collect(),
                     cracks: runs.iter().map(|r| r.cracks).collect(),
                     config_sha256: base.config_sha256.clone(),
+                    model_sha256: base.model_sha256.clone(),
                     git_commit: shale_dem::simulate::GIT_COMMIT.to_string(),
                 };
                 let text = serde_json::to_string(&line)?;

@@ -1366,14 +1366,15 @@ pub fn lamina_thickness_in_discs(study: &Study) -> Option<f64> {
 /// at the pipeline's own speed.
 const REDRAWS: usize = 20_000;
 
-/// The pools of `test` ("ucs" or "pl") in `sweeps` at `speed` (m/s) on configuration `config`:
-/// per orientation, the peaks (MPa or kN) of the speed sweep with the most specimens there,
-/// and its file.
+/// The pools of `test` ("ucs" or "pl") in `sweeps` at `speed` (m/s) on the configuration of
+/// `study` (its model, where a sweep records one: [`crate::studies::SweepLine::ran_on`]): per
+/// orientation, the peaks (MPa or kN) of the speed sweep with the most specimens there, and
+/// its file.
 fn redraw_pools(
     sweeps: &[crate::studies::Sweep],
     test: &str,
     speed: f64,
-    config: &str,
+    study: &Study,
 ) -> [Option<(Vec<f64>, String)>; 2] {
     let pool = |orientation: &str| {
         sweeps
@@ -1384,7 +1385,9 @@ fn redraw_pools(
                     && first.param == "speed"
                     && first.laminated
                     && first.orientation == orientation
-                    && s.lines.iter().all(|l| l.config_sha256 == config);
+                    && s.lines
+                        .iter()
+                        .all(|l| l.ran_on(&study.config_sha256, &study.model_sha256));
                 let v = s
                     .values
                     .iter()
@@ -1415,7 +1418,7 @@ fn redraw_statements(
             continue;
         }
         let [Some((par, par_file)), Some((perp, perp_file))] =
-            redraw_pools(sweeps, test, speed, &study.config_sha256)
+            redraw_pools(sweeps, test, speed, study)
         else {
             continue;
         };
@@ -2067,6 +2070,7 @@ mod redraw_statement_tests {
             steps: Vec::new(),
             cracks: Vec::new(),
             config_sha256: study.config_sha256.clone(),
+            model_sha256: String::new(),
             git_commit: "c0ffee".into(),
         }
     }
@@ -2114,6 +2118,27 @@ mod redraw_statement_tests {
         );
         assert!(text.contains("lucky draw"), "{text}");
         assert!(text.contains("20,000 seeded redraws"), "{text}");
+        // A sweep whose config file changed since (a comment, a calibration file rewritten with
+        // the same parameters) but that records this model is a pool of it; one that records
+        // another model is not, though its config file is this one.
+        let mut edited = line(
+            &s,
+            "parallel",
+            v,
+            &[0.2, 0.3, 0.5, 0.9, 1.2, 0.4, 0.25, 0.6],
+        );
+        edited.config_sha256 = "edited".into();
+        edited.model_sha256 = s.model_sha256.clone();
+        let mut other_model = line(&s, "parallel", v, &[0.35; 12]);
+        other_model.model_sha256 = "another model".into();
+        let mut with = sweeps.clone();
+        with.push(sweep("edited.jsonl", edited));
+        with.push(sweep("other-model.jsonl", other_model));
+        let text = redraw_statements(&s, [(Vec::new(), 0.0), pl.clone()], &with).join(" ");
+        assert!(
+            text.contains("8 + 6 specimens (edited.jsonl, perp.jsonl)"),
+            "{text}"
+        );
         // Without a perpendicular pool at this speed and configuration there is nothing to say.
         let text = redraw_statements(&s, [(Vec::new(), 0.0), pl], &sweeps[..2]);
         assert!(text.is_empty(), "{text:?}");

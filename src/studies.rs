@@ -57,7 +57,61 @@ pub struct SweepLine {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cracks: Vec<crate::lab::CrackCounts>,
     pub config_sha256: String,
+    /// The model hash of the configuration ([`crate::config::model_sha256`]; absent from lines
+    /// written before session 33, unless stamped since by `examples/stamp_model.rs`).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub model_sha256: String,
     pub git_commit: String,
+}
+
+impl SweepLine {
+    /// Whether this line ran on the configuration with these hashes: the same model where
+    /// the line records its model hash, otherwise the same config file.
+    pub fn ran_on(&self, config_sha256: &str, model_sha256: &str) -> bool {
+        if self.model_sha256.is_empty() {
+            self.config_sha256 == config_sha256
+        } else {
+            self.model_sha256 == model_sha256
+        }
+    }
+
+    /// The hash [`SweepLine::ran_on`] compares, shortened, with what it names.
+    fn configuration(&self) -> String {
+        if self.model_sha256.is_empty() {
+            format!("config {}", short(&self.config_sha256))
+        } else {
+            format!("model {}", short(&self.model_sha256))
+        }
+    }
+}
+
+fn short(sha: &str) -> &str {
+    &sha[..sha.len().min(12)]
+}
+
+/// Inserts `"model_sha256":"<model>"` after the config hash of every line of a study file
+/// (JSON lines) that ran on the config `config_sha256` and records no model hash yet; every
+/// other line, and the rest of each stamped line, is kept byte for byte. Returns the text and
+/// how many lines were stamped. The caller proves that `model` is that config's model hash
+/// (`examples/stamp_model.rs` rebuilds the study from the files whose hash the lines record).
+pub fn stamp_model(text: &str, config_sha256: &str, model: &str) -> (String, usize) {
+    let field = format!("\"config_sha256\":\"{config_sha256}\"");
+    let mut stamped = 0;
+    let lines: Vec<String> = text
+        .split_inclusive('\n')
+        .map(|l| {
+            let unstamped = !l.contains("\"model_sha256\"");
+            match l.find(&field) {
+                Some(k) if unstamped => {
+                    stamped += 1;
+                    let end = k + field.len();
+                    format!("{},\"model_sha256\":\"{model}\"{}", &l[..end], &l[end..])
+                }
+                _ => l.to_string(),
+            }
+        })
+        .collect();
+    (lines.concat(), stamped)
 }
 
 /// One value of a sweep with every specimen run at it: the lines of that value pooled (a sweep
@@ -85,6 +139,7 @@ impl Value {
 }
 
 /// A sweep file: its name, its lines in order, and its values with their lines pooled.
+#[derive(Clone, Debug)]
 pub struct Sweep {
     pub file: String,
     pub lines: Vec<SweepLine>,
@@ -135,12 +190,17 @@ impl Sweep {
                     first.orientation
                 );
             }
-            if l.config_sha256 != first.config_sha256 {
+            let one = if l.model_sha256.is_empty() || first.model_sha256.is_empty() {
+                l.config_sha256 == first.config_sha256
+            } else {
+                l.model_sha256 == first.model_sha256
+            };
+            if !one {
                 anyhow::bail!(
                     "{file} line {n}: configuration {} differs from line {n0}'s {}: pooled \
                      specimens must come from one configuration",
-                    l.config_sha256,
-                    first.config_sha256
+                    l.configuration(),
+                    first.configuration()
                 );
             }
             if let Some(k) = l.peaks.iter().position(|p| !p.is_finite()) {
@@ -652,18 +712,22 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         }
         _ => return None,
     };
-    let other = if first.config_sha256 == study.config_sha256 {
+    let other = if first.ran_on(&study.config_sha256, &study.model_sha256) {
         String::new()
     } else {
+        let this = if first.model_sha256.is_empty() {
+            format!("config {}", short(&study.config_sha256))
+        } else {
+            format!("model {}", short(&study.model_sha256))
+        };
         format!(
-            " This study ran on another configuration ({}) than this one ({}): its numbers \
+            " This study ran on another configuration ({}) than this one ({this}): its numbers \
              describe that one.",
-            &first.config_sha256[..first.config_sha256.len().min(12)],
-            &study.config_sha256[..study.config_sha256.len().min(12)]
+            first.configuration()
         )
     };
     Some(format!(
-        "{test} {}, {what} {values}: mean of {} specimens {} {} ({}).{}{other} [{}, config {}, \
+        "{test} {}, {what} {values}: mean of {} specimens {} {} ({}).{}{other} [{}, config {}{}, \
          commit {}]",
         // Without lamination the matrix is isotropic and the orientation names nothing.
         if first.laminated {
@@ -681,7 +745,12 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         },
         verdict.unwrap_or_default(),
         s.file,
-        &first.config_sha256[..first.config_sha256.len().min(12)],
+        short(&first.config_sha256),
+        if first.model_sha256.is_empty() {
+            String::new()
+        } else {
+            format!(", model {}", short(&first.model_sha256))
+        },
         s.commits.join(", ")
     ))
 }
@@ -708,6 +777,7 @@ mod tests {
             steps: Vec::new(),
             cracks: Vec::new(),
             config_sha256: "abcdef0123456789".into(),
+            model_sha256: String::new(),
             git_commit: "c0ffee".into(),
         }
     }
@@ -1128,7 +1198,7 @@ mod tests {
         assert!(text.contains("outside the 10% criterion"), "{text}");
         assert!(text.contains("1003 discs"), "{text}");
         assert!(
-            text.contains("ran on another configuration (abcdef012345)"),
+            text.contains("ran on another configuration (config abcdef012345)"),
             "{text}"
         );
         let mut same = study.clone();
@@ -1136,6 +1206,105 @@ mod tests {
         assert!(!statement(&same, &s)
             .unwrap()
             .contains("another configuration"));
+    }
+
+    /// A study that records its model hash is the pipeline's own when the model is, whatever
+    /// the config file's hash (a comment edited, a calibration file rewritten with the same
+    /// parameters), and another one when the model differs, whatever the file's.
+    #[test]
+    fn a_study_with_a_model_hash_is_judged_by_the_model() {
+        let study = shipped();
+        let r = study.rmin * 1e3;
+        let finer = (r / 2f64.sqrt() * 1000.0).round() / 1000.0;
+        let stamped = |model: &str| {
+            let mut lines = vec![
+                line(
+                    "rmin",
+                    r,
+                    &SEEDS[..6],
+                    &[12.0, 12.2, 11.8, 12.1, 11.9, 12.0],
+                ),
+                line(
+                    "rmin",
+                    finer,
+                    &SEEDS[..6],
+                    &[10.5, 10.6, 10.4, 10.55, 10.45, 10.5],
+                ),
+            ];
+            for l in &mut lines {
+                l.model_sha256 = model.to_string();
+            }
+            sweep(lines).unwrap()
+        };
+        let ours = stamped(&study.model_sha256);
+        let text = statement(&study, &ours).unwrap();
+        assert!(!text.contains("another configuration"), "{text}");
+        let short = &study.model_sha256[..12];
+        assert!(
+            text.contains(&format!("config abcdef012345, model {short}")),
+            "{text}"
+        );
+        let theirs = stamped("fedcba9876543210");
+        let mut same_file = study.clone();
+        same_file.config_sha256 = "abcdef0123456789".into();
+        let text = statement(&same_file, &theirs).unwrap();
+        assert!(
+            text.contains(&format!(
+                "ran on another configuration (model fedcba987654) than this one (model {short})"
+            )),
+            "{text}"
+        );
+        // A file's lines pool by model where both record one, else by the config file.
+        let mut a = line("speed", 1.0, &[1], &[10.0]);
+        let mut b = line("speed", 0.5, &[1], &[9.0]);
+        b.config_sha256 = "0123".into();
+        a.model_sha256 = "m1".into();
+        b.model_sha256 = "m1".into();
+        assert!(sweep(vec![a.clone(), b.clone()]).is_ok());
+        b.model_sha256 = "m2".into();
+        let err = sweep(vec![a.clone(), b.clone()]).err().unwrap().to_string();
+        assert!(
+            err.contains("configuration model m2 differs from line 1's model m1"),
+            "{err}"
+        );
+        b.model_sha256.clear();
+        let err = sweep(vec![a, b]).err().unwrap().to_string();
+        assert!(err.contains("configuration config 0123 differs"), "{err}");
+    }
+
+    /// Stamping inserts the model hash into the lines of the named config only, leaves every
+    /// other byte as it was, and does not stamp a line twice.
+    #[test]
+    fn stamping_adds_the_model_hash_to_the_named_configs_lines_only() {
+        let mut a = line("speed", 1.0, &[1], &[10.0]);
+        a.config_sha256 = "aaaa".into();
+        let mut b = a.clone();
+        b.config_sha256 = "bbbb".into();
+        let text = [&a, &b, &a]
+            .iter()
+            .map(|l| serde_json::to_string(l).unwrap() + "\n")
+            .collect::<String>();
+        let (out, n) = stamp_model(&text, "aaaa", "m0del");
+        assert_eq!(n, 2);
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines[1], text.lines().nth(1).unwrap());
+        for k in [0, 2] {
+            let l: SweepLine = serde_json::from_str(lines[k]).unwrap();
+            assert_eq!(l.model_sha256, "m0del");
+            assert_eq!(
+                SweepLine {
+                    model_sha256: String::new(),
+                    ..l
+                },
+                a
+            );
+            assert_eq!(
+                lines[k].replace(",\"model_sha256\":\"m0del\"", ""),
+                text.lines().next().unwrap()
+            );
+        }
+        let (again, n) = stamp_model(&out, "aaaa", "other");
+        assert_eq!((again.as_str(), n), (out.as_str(), 0));
     }
 
     #[test]
@@ -1166,7 +1335,7 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(
-            err.contains("line 2: configuration 0123 differs from line 1"),
+            err.contains("line 2: configuration config 0123 differs from line 1"),
             "{err}"
         );
         let mut short = line("speed", 1.0, &[1, 2], &[10.0, 12.0]);
