@@ -2,7 +2,7 @@
 
 use indicatif::ProgressBar;
 use shale_dem::calibrate::{
-    calibrate, calibration_seeds, Knob, Outcome, Problem, RawCalibration, Targets,
+    calibrate, calibration_seeds, CalibratedFile, Knob, Outcome, Problem, RawCalibration, Targets,
 };
 use shale_dem::config::{RawConfig, Study};
 use std::path::{Path, PathBuf};
@@ -54,6 +54,52 @@ fn small_truth() -> (RawConfig, PathBuf) {
     raw.lamination.tensile_mpa = 3.0;
     raw.lamination.cohesion_mpa = 8.0;
     (s.raw, path)
+}
+
+/// The rate and timestep studies in `studies/` are the shipped calibration's, at the
+/// pipeline's speeds: the report's R2 over redraws of the twins is drawn from the rate
+/// studies' pools, and the CI gates sit at its 1% quantiles (`.ci/run`). A calibration with
+/// other parameters fails this until its studies are run; a calibration file rewritten with the
+/// same parameters, or a comment edited, does not. Session 32 did both, and while studies were
+/// matched by the files' bytes the report dropped its redraws without a word.
+#[test]
+fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let study = Study::load(&root.join("pipeline.toml")).expect("shipped pipeline.toml loads");
+    let calibrated = CalibratedFile::applied(&study).expect("shipped calibrated.toml applies");
+    let sweeps = shale_dem::studies::load(&study.studies_dir).expect("shipped studies load");
+    for (test, speed) in [
+        ("ucs", calibrated.ucs.platen_speed),
+        ("pl", calibrated.point_load.speed),
+    ] {
+        for orientation in ["parallel", "perpendicular"] {
+            for kind in ["rate", "timestep"] {
+                let name = format!("{kind}-{test}-{orientation}.jsonl");
+                let s = sweeps
+                    .iter()
+                    .find(|s| s.file == name)
+                    .unwrap_or_else(|| panic!("{name} is not in {}", study.studies_dir.display()));
+                for (k, l) in s.lines.iter().enumerate() {
+                    assert!(
+                        l.ran_on(&calibrated.config_sha256, &calibrated.model_sha256),
+                        "{name} line {}: model {:?} (config {}), the shipped model is {}",
+                        k + 1,
+                        l.model_sha256,
+                        l.config_sha256,
+                        calibrated.model_sha256
+                    );
+                }
+                if kind == "rate" {
+                    assert!(
+                        s.values
+                            .iter()
+                            .any(|v| (v.value / speed - 1.0).abs() < 1e-9),
+                        "{name} has no specimens at the pipeline's {speed} m/s"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// Two specimens per test, as the shipped calibration (`calibration.seeds = 2`), 4.5 min.

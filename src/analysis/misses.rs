@@ -228,6 +228,13 @@ fn moves(c: &Calibration, step: &[f64]) -> String {
 
 /// Fills every missed target's `why` from [`diagnose`] (a target with no surface gets a
 /// sentence saying so); a hit target gets none.
+/// How many times the specimens per evaluation would shrink a scatter `noise` (SD of the
+/// log), falling as one over the root of their number, below a miss `miss` (log) divided by
+/// [`NOISE_MULTIPLE`]: the multiple, rounded up to a whole number.
+fn specimens_to_resolve(miss: f64, noise: f64) -> u64 {
+    (NOISE_MULTIPLE * noise / miss.abs()).powi(2).ceil() as u64
+}
+
 pub fn explain(c: &mut Calibration) {
     let found = diagnose(c);
     let words: Vec<Option<String>> = found
@@ -245,10 +252,13 @@ pub fn explain(c: &mut Calibration) {
                 Some(Miss::Noise { miss, noise }) => format!(
                     "Within the search's noise: the points near the best scatter by {:.1}% \
                      about its response surface and the miss ({}) is under {NOISE_MULTIPLE} \
-                     times that, so no step resolves it on these specimens (more per \
-                     evaluation would).",
+                     times that, so no step resolves it on these specimens. If that scatter \
+                     fell as one over the root of their number, about {} times as many \
+                     specimens per evaluation would put this miss outside {NOISE_MULTIPLE} \
+                     times it.",
                     100.0 * noise,
-                    pct(*miss)
+                    pct(*miss),
+                    specimens_to_resolve(*miss, *noise)
                 ),
                 Some(Miss::Insensitive {
                     slope,
@@ -433,6 +443,13 @@ mod tests {
         assert!(matches!(diagnose(&c)[0], Some(Miss::Noise { .. })));
         let c = calibration(vec![target("X", "kN", 1.2, &[1.0, 0.0], r / 2.0 - 1e-6)]);
         assert!(matches!(diagnose(&c)[0], Some(Miss::Reachable { .. })));
+        // Scattering by the miss itself, four times the specimens would halve the scatter to
+        // half the miss: the miss would then lie at twice it.
+        let mut c = calibration(vec![target("X", "kN", 1.2, &[1.0, 0.0], r)]);
+        explain(&mut c);
+        let why = c.targets[0].why.as_deref().unwrap();
+        assert!(why.contains("about 4 times as many specimens"), "{why}");
+        assert_eq!(specimens_to_resolve(-0.5, 0.75), 9);
     }
 
     /// No surface, no diagnosis, and the words say that rather than guess.
