@@ -1172,13 +1172,12 @@ mod tests {
         assert!((c.relative + 1.0 / 6.0).abs() < 1e-12);
     }
 
-    #[test]
-    fn the_resolution_verdict_takes_the_radius_over_root_two() {
-        let study = shipped();
+    /// A resolution sweep of `study`'s disc size and the radius over root two, on different
+    /// packings at each radius (no pairing): a 12.5% drop well above the scatter.
+    fn resolution_lines(study: &Study) -> Vec<SweepLine> {
         let r = study.rmin * 1e3;
         let finer = (r / 2f64.sqrt() * 1000.0).round() / 1000.0;
-        // Different packings at each radius (no pairing): a 12.5% drop well above the scatter.
-        let s = sweep(vec![
+        vec![
             line(
                 "rmin",
                 r,
@@ -1191,8 +1190,13 @@ mod tests {
                 &SEEDS[..6],
                 &[10.5, 10.6, 10.4, 10.55, 10.45, 10.5],
             ),
-        ])
-        .unwrap();
+        ]
+    }
+
+    #[test]
+    fn the_resolution_verdict_takes_the_radius_over_root_two() {
+        let study = shipped();
+        let s = sweep(resolution_lines(&study)).unwrap();
         let text = statement(&study, &s).unwrap();
         assert!(text.contains("-12.5%"), "{text}");
         assert!(text.contains("outside the 10% criterion"), "{text}");
@@ -1214,23 +1218,8 @@ mod tests {
     #[test]
     fn a_study_with_a_model_hash_is_judged_by_the_model() {
         let study = shipped();
-        let r = study.rmin * 1e3;
-        let finer = (r / 2f64.sqrt() * 1000.0).round() / 1000.0;
         let stamped = |model: &str| {
-            let mut lines = vec![
-                line(
-                    "rmin",
-                    r,
-                    &SEEDS[..6],
-                    &[12.0, 12.2, 11.8, 12.1, 11.9, 12.0],
-                ),
-                line(
-                    "rmin",
-                    finer,
-                    &SEEDS[..6],
-                    &[10.5, 10.6, 10.4, 10.55, 10.45, 10.5],
-                ),
-            ];
+            let mut lines = resolution_lines(&study);
             for l in &mut lines {
                 l.model_sha256 = model.to_string();
             }
