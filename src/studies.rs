@@ -75,12 +75,28 @@ impl SweepLine {
         }
     }
 
+    /// Whether two lines come from one configuration: the same model where both record one,
+    /// otherwise the same config file.
+    fn same_configuration(&self, other: &SweepLine) -> bool {
+        if other.model_sha256.is_empty() {
+            self.config_sha256 == other.config_sha256
+        } else {
+            self.ran_on(&other.config_sha256, &other.model_sha256)
+        }
+    }
+
     /// The hash [`SweepLine::ran_on`] compares, shortened, with what it names.
     fn configuration(&self) -> String {
+        self.named(&self.config_sha256, &self.model_sha256)
+    }
+
+    /// `config` or `model`, shortened and named, whichever [`SweepLine::ran_on`] would compare
+    /// with this line's.
+    fn named(&self, config: &str, model: &str) -> String {
         if self.model_sha256.is_empty() {
-            format!("config {}", short(&self.config_sha256))
+            format!("config {}", short(config))
         } else {
-            format!("model {}", short(&self.model_sha256))
+            format!("model {}", short(model))
         }
     }
 }
@@ -190,12 +206,7 @@ impl Sweep {
                     first.orientation
                 );
             }
-            let one = if l.model_sha256.is_empty() || first.model_sha256.is_empty() {
-                l.config_sha256 == first.config_sha256
-            } else {
-                l.model_sha256 == first.model_sha256
-            };
-            if !one {
+            if !l.same_configuration(&first) {
                 anyhow::bail!(
                     "{file} line {n}: configuration {} differs from line {n0}'s {}: pooled \
                      specimens must come from one configuration",
@@ -715,15 +726,11 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
     let other = if first.ran_on(&study.config_sha256, &study.model_sha256) {
         String::new()
     } else {
-        let this = if first.model_sha256.is_empty() {
-            format!("config {}", short(&study.config_sha256))
-        } else {
-            format!("model {}", short(&study.model_sha256))
-        };
         format!(
-            " This study ran on another configuration ({}) than this one ({this}): its numbers \
+            " This study ran on another configuration ({}) than this one ({}): its numbers \
              describe that one.",
-            first.configuration()
+            first.configuration(),
+            first.named(&study.config_sha256, &study.model_sha256)
         )
     };
     Some(format!(
