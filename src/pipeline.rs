@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// A lab specimen and the simulated test that twins it.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TwinJob {
     pub test: TestKind,
     pub sample_id: String,
@@ -179,6 +179,16 @@ fn job_study(study: &Study, job: &TwinJob) -> anyhow::Result<Study> {
     }
 }
 
+/// The twin kept at `path`, if it is this job's. The file's name holds the test, the sample,
+/// the seed and the adjustment but not the orientation, which comes from the lab data: a
+/// specimen whose orientation was corrected in the lab file keeps its name and seed, and its
+/// old twin, loaded the other way, must be run again rather than reused.
+fn cached_twin(path: &std::path::Path, job: &TwinJob) -> Option<Twin> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let t = serde_json::from_str::<Twin>(&text).ok()?;
+    (t.job == *job).then_some(t)
+}
+
 /// Runs (or resumes) every twin of the plan.
 pub fn run_twins(
     study: &Study,
@@ -193,10 +203,8 @@ pub fn run_twins(
         .par_iter()
         .map(|job| {
             let path = twin_file(study, job);
-            if let Ok(text) = std::fs::read_to_string(&path) {
-                if let Ok(t) = serde_json::from_str::<Twin>(&text) {
-                    return Ok((t, true));
-                }
+            if let Some(t) = cached_twin(&path, job) {
+                return Ok((t, true));
             }
             let bar = bars.add(ProgressBar::new(1000));
             bar.set_style(style.clone());

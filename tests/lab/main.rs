@@ -789,6 +789,45 @@ fn point_load_blocks_are_built_of_their_own_disc_size() {
     }
 }
 
+/// A finished twin is kept on disk and a rerun reads it back, but only for the same job. The
+/// cache file is named by the test, the sample, the seed and the adjustment; the orientation
+/// comes from the lab file, so a specimen whose orientation is corrected there keeps its name
+/// and seed. Its old twin, loaded the other way, must be run again: until session 34 it was
+/// read back and reported as the corrected specimen's.
+#[test]
+fn a_cached_twin_is_reused_only_for_its_own_job() {
+    use indicatif::{MultiProgress, ProgressDrawTarget};
+    use shale_dem::data::Orientation;
+    use shale_dem::pipeline::{run_twins, TwinJob};
+    use shale_dem::simulate::TestKind;
+    let s = edited(&session5_rock("twin-cache"), |raw| {
+        raw.specimen.pl_width_mm = 20.0;
+        raw.specimen.pl_height_mm = 20.0;
+        raw.point_load_test.invalid_retests = 0;
+    });
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
+    let job = |orientation| TwinJob {
+        test: TestKind::PointLoad,
+        sample_id: "SH-1".into(),
+        orientation,
+        seed: 3,
+        scale: None,
+    };
+    let run = |o| {
+        let (twins, resumed) = run_twins(&s, &[job(o)], &bars).unwrap();
+        (twins[0].outcome.angle_to_load_deg, resumed)
+    };
+    assert_eq!(run(Orientation::Parallel), (0.0, 0), "first run simulates");
+    assert_eq!(run(Orientation::Parallel), (0.0, 1), "the same job is read back");
+    assert_eq!(
+        run(Orientation::Perpendicular),
+        (90.0, 0),
+        "the same sample and seed loaded the other way is run, not read back"
+    );
+    assert_eq!(run(Orientation::Perpendicular), (90.0, 1));
+    let _ = std::fs::remove_dir_all(&s.cache_dir);
+}
+
 /// The UCS stop (past the peak, below `stop_drop` = 60% of it) ends no test before its peak,
 /// on a specimen that carries more after a dip: a perpendicular specimen of the kind of
 /// tests/calibration.rs (stiff rock, 20 x 40 mm, laminae 2.5 mm apart; the calibration's
