@@ -9,9 +9,15 @@
 //! config hash is one of the two with that study's model hash. The line's own hash proves the
 //! files are the ones it ran on; any other line is left as it is, byte for byte.
 //!
+//! Since session 34 it also stamps each such line with its sweep's family hash
+//! (`config::family_sha256`: the model of the line's test less the parameter swept), which
+//! keeps a study of the pipeline's model when only the pipeline's speed has changed. A line
+//! stamped with its model before gets its family, the rest kept.
+//!
 //! Usage: stamp_model CONFIG STUDY.jsonl...
 use shale_dem::calibrate::CalibratedFile;
-use shale_dem::config::Study;
+use shale_dem::config::{family_sha256, Study};
+use shale_dem::simulate::TestKind;
 use shale_dem::studies::stamp_model;
 use std::path::Path;
 
@@ -31,10 +37,18 @@ fn main() -> anyhow::Result<()> {
         let mut text = std::fs::read_to_string(path)?;
         let mut total = 0;
         for s in &studies {
-            let (out, n) = stamp_model(&text, &s.config_sha256, &s.model_sha256);
+            let family = |test: &str, param: &str| {
+                let kind = match test {
+                    "ucs" => TestKind::Ucs,
+                    "pl" => TestKind::PointLoad,
+                    _ => return None,
+                };
+                Some(family_sha256(&s.raw, kind, param))
+            };
+            let (out, n) = stamp_model(&text, &s.config_sha256, &s.model_sha256, &family);
             if n > 0 {
                 println!(
-                    "{file}: {n} lines of config {} stamped with model {}",
+                    "{file}: {n} lines of config {} stamped with model {} and their families",
                     &s.config_sha256[..12],
                     &s.model_sha256[..12]
                 );

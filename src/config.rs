@@ -629,6 +629,77 @@ pub fn model_sha256(raw: &RawConfig) -> String {
     format!("{:x}", Sha256::digest(json.as_bytes()))
 }
 
+/// SHA-256 (lowercase hex) of the family of models a sweep of `param` over `test` walks
+/// through: what [`model_sha256`] covers, less the other test's section (a UCS simulation
+/// never reads `[point_load_test]`, nor a point load `[ucs_test]`) and less the parameter
+/// swept, which the line's own value sets:
+/// - `speed`: the test's closing speed;
+/// - `rmin`: the test's smallest disc radius (for the point load both fields, since a sweep
+///   sets its blocks' size whatever `pl_rmin_mm` says);
+/// - `dt_safety`: nothing, since the sweep sets the loading test's timestep and the genesis
+///   keeps `[engine]`'s.
+///
+/// Two study lines of one family at the same value ran the same simulations. So a study run
+/// before the pipeline's speed was changed, with every other parameter kept, is still a study
+/// of the pipeline's model, and its line at the new speed is the pipeline's test.
+pub fn family_sha256(raw: &RawConfig, test: crate::simulate::TestKind, param: &str) -> String {
+    use crate::simulate::TestKind;
+    #[derive(Serialize)]
+    struct Family<'a> {
+        test: &'a str,
+        swept: &'a str,
+        specimen: RawSpecimen,
+        matrix: &'a RawMatrix,
+        alternate_matrix: &'a Option<RawMatrix>,
+        lamination: &'a RawLamination,
+        ucs_test: Option<RawUcs>,
+        point_load_test: Option<RawPointLoad>,
+        engine: &'a RawEngine,
+    }
+    let mut specimen = RawSpecimen {
+        cache_dir: String::new(),
+        ..raw.specimen.clone()
+    };
+    let (mut ucs, mut pl) = match test {
+        TestKind::Ucs => (Some(raw.ucs_test.clone()), None),
+        TestKind::PointLoad => (None, Some(raw.point_load_test.clone())),
+    };
+    match param {
+        "speed" => {
+            if let Some(u) = ucs.as_mut() {
+                u.platen_speed_m_s = 0.0;
+            }
+            if let Some(p) = pl.as_mut() {
+                p.speed_m_s = 0.0;
+            }
+        }
+        "rmin" => match test {
+            TestKind::Ucs => specimen.rmin_mm = 0.0,
+            TestKind::PointLoad => {
+                specimen.rmin_mm = 0.0;
+                specimen.pl_rmin_mm = None;
+            }
+        },
+        _ => {}
+    }
+    let family = Family {
+        test: match test {
+            TestKind::Ucs => "ucs",
+            TestKind::PointLoad => "pl",
+        },
+        swept: param,
+        specimen,
+        matrix: &raw.matrix,
+        alternate_matrix: &raw.alternate_matrix,
+        lamination: &raw.lamination,
+        ucs_test: ucs,
+        point_load_test: pl,
+        engine: &raw.engine,
+    };
+    let json = serde_json::to_string(&family).expect("the config sections serialize");
+    format!("{:x}", Sha256::digest(json.as_bytes()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -684,6 +755,83 @@ mod tests {
                 shipped.model_sha256,
                 "edit {k} left the model hash"
             );
+        }
+    }
+
+    /// A sweep's family is the model of its test less the swept parameter: a speed sweep of
+    /// the UCS is the same family whatever the UCS speed or anything of the point-load test;
+    /// it follows the specimens, the contact models, the engine and the rest of its own test.
+    /// A timestep sweep keeps `[engine]` in (the genesis runs at its timestep), and a family
+    /// never coincides with another test's or another parameter's.
+    #[test]
+    fn a_sweeps_family_leaves_out_the_swept_parameter_and_the_other_test() {
+        let shipped = shipped();
+        let fam = |edit: &dyn Fn(&mut RawConfig), test, param| {
+            let mut raw = shipped.raw.clone();
+            edit(&mut raw);
+            family_sha256(&raw, test, param)
+        };
+        let none: &dyn Fn(&mut RawConfig) = &|_| {};
+        let (ucs, pl) = (TestKind::Ucs, TestKind::PointLoad);
+        let base = fam(none, ucs, "speed");
+        assert_eq!(base.len(), 64);
+        let same: [&dyn Fn(&mut RawConfig); 5] = [
+            &|r| r.ucs_test.platen_speed_m_s /= 2.0,
+            &|r| r.point_load_test.speed_m_s *= 3.0,
+            &|r| r.point_load_test.tip_radius_mm = 4.0,
+            &|r| r.specimen.cache_dir = "elsewhere".into(),
+            &|r| r.seed += 1,
+        ];
+        for (k, edit) in same.iter().enumerate() {
+            assert_eq!(fam(*edit, ucs, "speed"), base, "edit {k} moved the family");
+        }
+        let other: [&dyn Fn(&mut RawConfig); 5] = [
+            &|r| r.matrix.cohesion_mpa *= 1.0 + 1e-12,
+            &|r| r.ucs_test.stop_drop = 0.5,
+            &|r| r.specimen.rmin_mm = 0.495,
+            &|r| r.engine.damping = 0.5,
+            &|r| r.lamination.enabled = false,
+        ];
+        for (k, edit) in other.iter().enumerate() {
+            assert_ne!(fam(*edit, ucs, "speed"), base, "edit {k} left the family");
+        }
+        // The point load's speed family ignores the UCS and follows its own tips.
+        let pl_base = fam(none, pl, "speed");
+        assert_eq!(
+            fam(&|r| r.ucs_test.platen_speed_m_s /= 2.0, pl, "speed"),
+            pl_base
+        );
+        assert_eq!(
+            fam(&|r| r.point_load_test.speed_m_s /= 2.0, pl, "speed"),
+            pl_base
+        );
+        assert_ne!(
+            fam(&|r| r.point_load_test.tip_radius_mm = 4.0, pl, "speed"),
+            pl_base
+        );
+        // A timestep family follows the timestep the genesis runs at and the test's speed.
+        let dt = fam(none, ucs, "dt_safety");
+        assert_ne!(fam(&|r| r.engine.dt_safety = 0.35, ucs, "dt_safety"), dt);
+        assert_ne!(
+            fam(&|r| r.ucs_test.platen_speed_m_s /= 2.0, ucs, "dt_safety"),
+            dt
+        );
+        // A disc-size family leaves out the test's disc size: both fields for the blocks.
+        let rmin = fam(none, pl, "rmin");
+        assert_eq!(
+            fam(&|r| r.specimen.pl_rmin_mm = Some(0.35), pl, "rmin"),
+            rmin
+        );
+        assert_eq!(fam(&|r| r.specimen.rmin_mm = 0.5, pl, "rmin"), rmin);
+        assert_eq!(
+            fam(&|r| r.specimen.rmin_mm = 0.5, ucs, "rmin"),
+            fam(none, ucs, "rmin")
+        );
+        let all = [base, pl_base, dt, rmin, fam(none, ucs, "rmin")];
+        for (a, x) in all.iter().enumerate() {
+            for y in &all[a + 1..] {
+                assert_ne!(x, y, "two families coincide");
+            }
         }
     }
 

@@ -398,6 +398,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     cracks: runs.iter().map(|r| r.cracks).collect(),
                     config_sha256: base.config_sha256.clone(),
                     model_sha256: base.model_sha256.clone(),
+                    family_sha256: shale_dem::config::family_sha256(&base.raw, kind, &param),
                     git_commit: shale_dem::simulate::GIT_COMMIT.to_string(),
                 };
                 let text = serde_json::to_string(&line)?;

@@ -1375,7 +1375,8 @@ pub fn lamina_thickness_in_discs(study: &Study) -> Option<f64> {
 const REDRAWS: usize = 20_000;
 
 /// The pools of `test` ("ucs" or "pl") in `sweeps` at `speed` (m/s) on the configuration of
-/// `study` (its model, where a sweep records one: [`crate::studies::SweepLine::ran_on`]): per
+/// `study` (its model family or model, where a sweep records one:
+/// [`crate::studies::SweepLine::ran_on`]): per
 /// orientation, the peaks (MPa or kN) of the speed sweep with the most specimens there, and
 /// its file.
 fn redraw_pools(
@@ -1393,9 +1394,7 @@ fn redraw_pools(
                     && first.param == "speed"
                     && first.laminated
                     && first.orientation == orientation
-                    && s.lines
-                        .iter()
-                        .all(|l| l.ran_on(&study.config_sha256, &study.model_sha256));
+                    && s.lines.iter().all(|l| l.ran_on(study));
                 let v = s
                     .values
                     .iter()
@@ -2079,6 +2078,7 @@ mod redraw_statement_tests {
             cracks: Vec::new(),
             config_sha256: study.config_sha256.clone(),
             model_sha256: String::new(),
+            family_sha256: String::new(),
             git_commit: "c0ffee".into(),
         }
     }

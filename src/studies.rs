@@ -61,42 +61,93 @@ pub struct SweepLine {
     /// written before session 33, unless stamped since by `examples/stamp_model.rs`).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub model_sha256: String,
+    /// The hash of the family of models the sweep walks through
+    /// ([`crate::config::family_sha256`]: this test's model less the swept parameter; absent
+    /// from lines written before session 34, unless stamped since).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub family_sha256: String,
     pub git_commit: String,
 }
 
+/// Which of a line's hashes judges it: the most specific one it records.
+enum Judged<'a> {
+    Family(&'a str),
+    Model(&'a str),
+    Config(&'a str),
+}
+
 impl SweepLine {
-    /// Whether this line ran on the configuration with these hashes: the same model where
-    /// the line records its model hash, otherwise the same config file.
-    pub fn ran_on(&self, config_sha256: &str, model_sha256: &str) -> bool {
-        if self.model_sha256.is_empty() {
-            self.config_sha256 == config_sha256
+    fn judged(&self) -> Judged<'_> {
+        if !self.family_sha256.is_empty() {
+            Judged::Family(&self.family_sha256)
+        } else if !self.model_sha256.is_empty() {
+            Judged::Model(&self.model_sha256)
         } else {
-            self.model_sha256 == model_sha256
+            Judged::Config(&self.config_sha256)
         }
     }
 
-    /// Whether two lines come from one configuration: the same model where both record one,
-    /// otherwise the same config file.
+    /// The test this line ran, if it names one.
+    fn kind(&self) -> Option<crate::simulate::TestKind> {
+        use crate::simulate::TestKind;
+        match self.test.as_str() {
+            "ucs" => Some(TestKind::Ucs),
+            "pl" => Some(TestKind::PointLoad),
+            _ => None,
+        }
+    }
+
+    /// What `study` would record in the field this line is judged by.
+    fn study_hash(&self, study: &Study) -> String {
+        match self.judged() {
+            Judged::Family(_) => self
+                .kind()
+                .map(|k| crate::config::family_sha256(&study.raw, k, &self.param))
+                .unwrap_or_default(),
+            Judged::Model(_) => study.model_sha256.clone(),
+            Judged::Config(_) => study.config_sha256.clone(),
+        }
+    }
+
+    /// Whether this line is a study of `study`'s model: of the same family where the line
+    /// records one (the same model but for the parameter swept and the other test's
+    /// settings), else of the same model, else of the same config file.
+    pub fn ran_on(&self, study: &Study) -> bool {
+        let theirs = self.study_hash(study);
+        !theirs.is_empty()
+            && match self.judged() {
+                Judged::Family(h) | Judged::Model(h) | Judged::Config(h) => h == theirs,
+            }
+    }
+
+    /// Whether two lines come from one configuration, judged by the most specific hash both
+    /// record.
     fn same_configuration(&self, other: &SweepLine) -> bool {
-        if other.model_sha256.is_empty() {
-            self.config_sha256 == other.config_sha256
+        if !self.family_sha256.is_empty() && !other.family_sha256.is_empty() {
+            self.family_sha256 == other.family_sha256
+        } else if !self.model_sha256.is_empty() && !other.model_sha256.is_empty() {
+            self.model_sha256 == other.model_sha256
         } else {
-            self.ran_on(&other.config_sha256, &other.model_sha256)
+            self.config_sha256 == other.config_sha256
         }
     }
 
-    /// The hash [`SweepLine::ran_on`] compares, shortened, with what it names.
+    /// The hash this line is judged by, shortened and named.
     fn configuration(&self) -> String {
-        self.named(&self.config_sha256, &self.model_sha256)
+        match self.judged() {
+            Judged::Family(h) => format!("model family {}", short(h)),
+            Judged::Model(h) => format!("model {}", short(h)),
+            Judged::Config(h) => format!("config {}", short(h)),
+        }
     }
 
-    /// `config` or `model`, shortened and named, whichever [`SweepLine::ran_on`] would compare
-    /// with this line's.
-    fn named(&self, config: &str, model: &str) -> String {
-        if self.model_sha256.is_empty() {
-            format!("config {}", short(config))
-        } else {
-            format!("model {}", short(model))
+    /// `study`'s hash of the kind this line is judged by, shortened and named.
+    fn named(&self, study: &Study) -> String {
+        let h = self.study_hash(study);
+        match self.judged() {
+            Judged::Family(_) => format!("model family {}", short(&h)),
+            Judged::Model(_) => format!("model {}", short(&h)),
+            Judged::Config(_) => format!("config {}", short(&h)),
         }
     }
 }
@@ -105,26 +156,46 @@ fn short(sha: &str) -> &str {
     &sha[..sha.len().min(12)]
 }
 
-/// Inserts `"model_sha256":"<model>"` after the config hash of every line of a study file
-/// (JSON lines) that ran on the config `config_sha256` and records no model hash yet; every
-/// other line, and the rest of each stamped line, is kept byte for byte. Returns the text and
-/// how many lines were stamped. The caller proves that `model` is that config's model hash
-/// (`examples/stamp_model.rs` rebuilds the study from the files whose hash the lines record).
-pub fn stamp_model(text: &str, config_sha256: &str, model: &str) -> (String, usize) {
+/// Stamps the lines of a study file (JSON lines) that ran on the config `config_sha256` with
+/// the hashes they lack: `"model_sha256":"<model>"` after the config hash and
+/// `"family_sha256":"<family>"` after the model hash, `family(test, param)` giving the family
+/// of the line's sweep. Every other line, and the rest of each stamped line, is kept byte for
+/// byte. Returns the text and how many lines were stamped. The caller proves that the hashes
+/// are that config's (`examples/stamp_model.rs` rebuilds the study from the files whose hash
+/// the lines record).
+pub fn stamp_model(
+    text: &str,
+    config_sha256: &str,
+    model: &str,
+    family: &dyn Fn(&str, &str) -> Option<String>,
+) -> (String, usize) {
     let field = format!("\"config_sha256\":\"{config_sha256}\"");
     let mut stamped = 0;
     let lines: Vec<String> = text
         .split_inclusive('\n')
         .map(|l| {
-            let unstamped = !l.contains("\"model_sha256\"");
-            match l.find(&field) {
-                Some(k) if unstamped => {
-                    stamped += 1;
-                    let end = k + field.len();
-                    format!("{},\"model_sha256\":\"{model}\"{}", &l[..end], &l[end..])
-                }
-                _ => l.to_string(),
+            let Some(k) = l.find(&field) else {
+                return l.to_string();
+            };
+            let mut out = l.to_string();
+            let mut changed = false;
+            if !out.contains("\"model_sha256\"") {
+                let end = k + field.len();
+                out.insert_str(end, &format!(",\"model_sha256\":\"{model}\""));
+                changed = true;
             }
+            let parsed = serde_json::from_str::<SweepLine>(out.trim_end());
+            if let (false, Ok(line)) = (out.contains("\"family_sha256\""), parsed) {
+                if let Some(f) = family(&line.test, &line.param) {
+                    let m = format!("\"model_sha256\":\"{}\"", line.model_sha256);
+                    if let Some(at) = out.find(&m) {
+                        out.insert_str(at + m.len(), &format!(",\"family_sha256\":\"{f}\""));
+                        changed = true;
+                    }
+                }
+            }
+            stamped += changed as usize;
+            out
         })
         .collect();
     (lines.concat(), stamped)
@@ -723,14 +794,14 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         }
         _ => return None,
     };
-    let other = if first.ran_on(&study.config_sha256, &study.model_sha256) {
+    let other = if first.ran_on(study) {
         String::new()
     } else {
         format!(
             " This study ran on another configuration ({}) than this one ({}): its numbers \
              describe that one.",
             first.configuration(),
-            first.named(&study.config_sha256, &study.model_sha256)
+            first.named(study)
         )
     };
     Some(format!(
@@ -753,10 +824,9 @@ fn statement(study: &Study, s: &Sweep) -> Option<String> {
         verdict.unwrap_or_default(),
         s.file,
         short(&first.config_sha256),
-        if first.model_sha256.is_empty() {
-            String::new()
-        } else {
-            format!(", model {}", short(&first.model_sha256))
+        match first.judged() {
+            Judged::Config(_) => String::new(),
+            _ => format!(", {}", first.configuration()),
         },
         s.commits.join(", ")
     ))
@@ -785,6 +855,7 @@ mod tests {
             cracks: Vec::new(),
             config_sha256: "abcdef0123456789".into(),
             model_sha256: String::new(),
+            family_sha256: String::new(),
             git_commit: "c0ffee".into(),
         }
     }
@@ -1268,8 +1339,59 @@ mod tests {
         assert!(err.contains("configuration config 0123 differs"), "{err}");
     }
 
-    /// Stamping inserts the model hash into the lines of the named config only, leaves every
-    /// other byte as it was, and does not stamp a line twice.
+    /// A study that records its sweep's family is the pipeline's own when the family is,
+    /// whatever its model: a UCS rate study run at another pipeline speed, or with another
+    /// point-load test, is a study of this model. A timestep study at another UCS speed is
+    /// not: the speed is part of its family.
+    #[test]
+    fn a_study_with_a_family_hash_is_judged_by_the_family() {
+        use crate::simulate::TestKind;
+        let study = shipped();
+        let mut raw = study.raw.clone();
+        raw.ucs_test.platen_speed_m_s *= 2.0;
+        raw.point_load_test.tip_radius_mm = 4.0;
+        let before = Study::from_raw(raw, &study.config_path, "before".into()).unwrap();
+        assert_ne!(before.model_sha256, study.model_sha256);
+        let v = study.ucs.platen_speed;
+        let of = |param: &str, s: &Study| {
+            let mut l = line(param, v, &[1, 2], &[10.0, 12.0]);
+            l.config_sha256 = s.config_sha256.clone();
+            l.model_sha256 = s.model_sha256.clone();
+            l.family_sha256 = crate::config::family_sha256(&s.raw, TestKind::Ucs, param);
+            l
+        };
+        let rate = of("speed", &before);
+        assert!(
+            rate.ran_on(&study),
+            "a rate study at another speed is of this model"
+        );
+        let s = sweep(vec![
+            rate.clone(),
+            line("speed", v / 2.0, &[1, 2], &[9.0, 11.0]),
+        ]);
+        assert!(
+            s.is_err(),
+            "a line with no model hash pools by the config file: another one"
+        );
+        let text = statement(&study, &sweep(vec![rate]).unwrap()).unwrap();
+        assert!(!text.contains("another configuration"), "{text}");
+        assert!(text.contains(", model family "), "{text}");
+        let timestep = of("dt_safety", &before);
+        assert!(!timestep.ran_on(&study));
+        let text = statement(&study, &sweep(vec![timestep]).unwrap()).unwrap();
+        assert!(
+            text.contains("ran on another configuration (model family "),
+            "{text}"
+        );
+        assert!(of("dt_safety", &study).ran_on(&study));
+        // The other test's family is another one.
+        let mut pl = of("speed", &study);
+        pl.test = "pl".into();
+        assert!(!pl.ran_on(&study));
+    }
+
+    /// Stamping inserts the model and family hashes into the lines of the named config only,
+    /// leaves every other byte as it was, and does not stamp a line twice.
     #[test]
     fn stamping_adds_the_model_hash_to_the_named_configs_lines_only() {
         let mut a = line("speed", 1.0, &[1], &[10.0]);
@@ -1280,27 +1402,37 @@ mod tests {
             .iter()
             .map(|l| serde_json::to_string(l).unwrap() + "\n")
             .collect::<String>();
-        let (out, n) = stamp_model(&text, "aaaa", "m0del");
+        let family = |test: &str, param: &str| Some(format!("f-{test}-{param}"));
+        let (out, n) = stamp_model(&text, "aaaa", "m0del", &family);
         assert_eq!(n, 2);
         let lines: Vec<&str> = out.lines().collect();
         assert_eq!(lines[1], text.lines().nth(1).unwrap());
         for k in [0, 2] {
             let l: SweepLine = serde_json::from_str(lines[k]).unwrap();
             assert_eq!(l.model_sha256, "m0del");
+            assert_eq!(l.family_sha256, "f-ucs-speed");
             assert_eq!(
                 SweepLine {
                     model_sha256: String::new(),
+                    family_sha256: String::new(),
                     ..l
                 },
                 a
             );
             assert_eq!(
-                lines[k].replace(",\"model_sha256\":\"m0del\"", ""),
+                lines[k].replace(
+                    ",\"model_sha256\":\"m0del\",\"family_sha256\":\"f-ucs-speed\"",
+                    ""
+                ),
                 text.lines().next().unwrap()
             );
         }
-        let (again, n) = stamp_model(&out, "aaaa", "other");
+        let (again, n) = stamp_model(&out, "aaaa", "other", &family);
         assert_eq!((again.as_str(), n), (out.as_str(), 0));
+        // A line stamped with its model before (session 33) gets its family, the model kept.
+        let (model_only, _) = stamp_model(&text, "aaaa", "m0del", &|_, _| None);
+        let (both, n) = stamp_model(&model_only, "aaaa", "other", &family);
+        assert_eq!((both.as_str(), n), (out.as_str(), 2));
     }
 
     #[test]

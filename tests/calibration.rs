@@ -81,9 +81,11 @@ fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
                     .unwrap_or_else(|| panic!("{name} is not in {}", study.studies_dir.display()));
                 for (k, l) in s.lines.iter().enumerate() {
                     assert!(
-                        l.ran_on(&calibrated.config_sha256, &calibrated.model_sha256),
-                        "{name} line {}: model {:?} (config {}), the shipped model is {}",
+                        l.ran_on(&calibrated),
+                        "{name} line {}: family {:?}, model {:?} (config {}), the shipped model \
+                         is {}",
                         k + 1,
+                        l.family_sha256,
                         l.model_sha256,
                         l.config_sha256,
                         calibrated.model_sha256

@@ -818,7 +818,11 @@ fn a_cached_twin_is_reused_only_for_its_own_job() {
         (twins[0].outcome.angle_to_load_deg, resumed)
     };
     assert_eq!(run(Orientation::Parallel), (0.0, 0), "first run simulates");
-    assert_eq!(run(Orientation::Parallel), (0.0, 1), "the same job is read back");
+    assert_eq!(
+        run(Orientation::Parallel),
+        (0.0, 1),
+        "the same job is read back"
+    );
     assert_eq!(
         run(Orientation::Perpendicular),
         (90.0, 0),
