@@ -61,7 +61,10 @@ fn small_truth() -> (RawConfig, PathBuf) {
 /// studies' pools, and the CI gates sit at its 1% quantiles (`.ci/run`). A calibration with
 /// other parameters fails this until its studies are run; a calibration file rewritten with the
 /// same parameters, or a comment edited, does not. Session 32 did both, and while studies were
-/// matched by the files' bytes the report dropped its redraws without a word.
+/// matched by the files' bytes the report dropped its redraws without a word. Since session 34
+/// a line is judged by its sweep's family: a new UCS speed leaves the rate studies and the
+/// point-load timestep studies the model's own, but not the UCS timestep studies, which ran at
+/// the UCS speed they ran at, part of their family.
 #[test]
 fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

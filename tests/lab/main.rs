@@ -838,12 +838,18 @@ fn a_cached_twin_is_reused_only_for_its_own_job() {
 /// fourth seed) falls below 80% of a first peak (28.65 MPa) and then rises to 31.55 MPa.
 /// Stopped at 60% it reads the same UCS as run on to 30%; stopped at 80% it reads the first
 /// peak. (Of the first six seeds it is the one that dips; before the genesis counted the
-/// vessel's walls as supports it was the first.)
+/// vessel's walls as supports it was the first.) Pinned at 0.0125 m/s, the speed of the
+/// calibration test and the shipped one: at 0.00625 m/s (the UCS speed session 34 prepared)
+/// this specimen does not dip (27.05 MPa at either stop), and the test is of the stop rule, not
+/// of a speed.
 #[test]
 fn the_ucs_stop_ends_no_test_before_its_peak() {
     let s = edited(
         &rock_study("ucs-stop", [30.0, 12.0, 20.0], [3000.0, 1000.0, 3.0, 8.0]),
-        |raw| raw.lamination.spacing_mm = 2.5,
+        |raw| {
+            raw.lamination.spacing_mm = 2.5;
+            raw.ucs_test.platen_speed_m_s = 0.0125;
+        },
     );
     assert_eq!(s.ucs.stop_drop, 0.6, "the shipped stop");
     let seed = shale_dem::calibrate::calibration_seeds(7, 4)[3];
