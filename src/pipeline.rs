@@ -71,7 +71,8 @@ pub struct Calibrated {
     pub file: crate::calibrate::CalibratedFile,
     pub study: Study,
     pub rock: Vec<Twin>,
-    /// The fit: per specimen, the nearer of a similarity-step and a secant-step trial.
+    /// The fit: per specimen, the nearest of a similarity-step and a secant-step trial, and of
+    /// a second secant step where both missed by more than the calibration's tolerance.
     pub fit: Vec<Twin>,
     /// Each fitted specimen rerun with the others' mean scale.
     pub loo: Vec<Twin>,
@@ -334,19 +335,45 @@ pub fn secant_scale(previous: Option<(f64, f64)>, (k1, s1): (f64, f64), lab: f64
 /// small strength change (the fracture takes another path), so the later trial is not
 /// always the nearer one.
 pub fn closest_trials(lab: &LabData, a: &[Twin], b: &[Twin]) -> Vec<Twin> {
-    let miss = |t: &Twin| {
-        lab_and_sim(lab, t)
-            .filter(|(l, s)| *l > 0.0 && *s > 0.0)
-            .map_or(f64::INFINITY, |(l, s)| (s / l).ln().abs())
-    };
     a.iter()
         .map(|ta| {
             b.iter()
                 .find(|tb| same_specimen(tb, ta))
-                .filter(|tb| miss(tb) < miss(ta))
+                .filter(|tb| miss(lab, tb) < miss(lab, ta))
                 .unwrap_or(ta)
                 .clone()
         })
+        .collect()
+}
+
+/// How far a twin lies from its lab value: |ln(simulated / lab)| (infinite without both).
+fn miss(lab: &LabData, t: &Twin) -> f64 {
+    lab_and_sim(lab, t)
+        .filter(|(l, s)| *l > 0.0 && *s > 0.0)
+        .map_or(f64::INFINITY, |(l, s)| (s / l).ln().abs())
+}
+
+/// The fit's third trial, for the specimens whose nearer trial (`kept`) still misses its lab
+/// value by more than `tolerance` (a factor 1 + `tolerance` either way): a secant step from
+/// their two trials (`first`, `second`), as a trial-and-error fit takes another trial when
+/// the last two missed. A trial reruns the specimen with scaled strengths, which acts on its
+/// failure sequence like a new packing, so two trials do not always land (session 34: both of
+/// SH-1's missed by 15% or more at 0.00625 m/s).
+pub fn fit_jobs_third(
+    lab: &LabData,
+    first: &[Twin],
+    second: &[Twin],
+    kept: &[Twin],
+    tolerance: f64,
+) -> Vec<TwinJob> {
+    let outside = |j: &TwinJob| {
+        kept.iter()
+            .find(|t| t.job.sample_id == j.sample_id && t.job.test == j.test)
+            .is_some_and(|t| miss(lab, t) > (1.0 + tolerance).ln())
+    };
+    fit_jobs_secant(lab, first, second)
+        .into_iter()
+        .filter(outside)
         .collect()
 }
 
@@ -393,10 +420,13 @@ pub fn run_study(study: &Study, bars: &MultiProgress) -> anyhow::Result<StudyRun
             let (rock, r1) = run_twins(&cal, &plan(&cal, &lab), bars)?;
             let (fit1, r2) = run_twins(&cal, &fit_jobs(&lab, &rock), bars)?;
             let (fit2, r3) = run_twins(&cal, &fit_jobs_secant(&lab, &rock, &fit1), bars)?;
-            let fit = closest_trials(&lab, &fit1, &fit2);
+            let kept = closest_trials(&lab, &fit1, &fit2);
+            let third = fit_jobs_third(&lab, &fit1, &fit2, &kept, settings.tolerance);
+            let (fit3, r5) = run_twins(&cal, &third, bars)?;
+            let fit = closest_trials(&lab, &kept, &fit3);
             let (loo, r4) = run_twins(&cal, &loo_jobs(&fit), bars)?;
-            resumed += r1 + r2 + r3 + r4;
-            simulations += rock.len() + fit1.len() + fit2.len() + loo.len();
+            resumed += r1 + r2 + r3 + r4 + r5;
+            simulations += rock.len() + fit1.len() + fit2.len() + fit3.len() + loo.len();
             Some(Calibrated {
                 file,
                 study: cal,
@@ -1110,7 +1140,9 @@ pub fn protocol_runs<'a>(study: &'a Study, run: &'a StudyRun) -> Vec<ProtocolRun
         kind: ProtocolKind::Fit,
         description: "Each specimen adjusted by lab / simulated of its rock-level twin and \
             rerun, then rescaled by a secant step in log space (the exponent of peak against \
-            scale measured from its two runs) and rerun; the nearer of the two trials is kept. \
+            scale measured from its two runs) and rerun; where both trials miss the lab value \
+            by more than the calibration's tolerance, a third, by a secant step from the two; \
+            the nearest trial is kept. \
             A UCS specimen's strengths are scaled (its modulus stays); a point-load specimen's \
             stresses are (strengths, moduli and stiffnesses, with the loader speed by the \
             square root: by dimensional analysis its peak scales by the factor, up to the \

@@ -832,6 +832,64 @@ fn a_cached_twin_is_reused_only_for_its_own_job() {
     let _ = std::fs::remove_dir_all(&s.cache_dir);
 }
 
+/// The specimen-level fit takes a third trial only for a specimen whose nearer trial still
+/// misses its lab value by more than the tolerance: a secant step from its two trials, in
+/// closed form, and the nearest of the three is kept. Twins of a 20 mm block with their peaks
+/// set by hand (SH-1's lab force 0.400 kN, SH-2's 0.350 kN).
+#[test]
+fn the_fit_takes_a_third_trial_only_where_both_trials_missed() {
+    use indicatif::{MultiProgress, ProgressDrawTarget};
+    use shale_dem::data::{LabData, Orientation};
+    use shale_dem::pipeline::{closest_trials, fit_jobs_third, run_twins, Twin, TwinJob};
+    use shale_dem::simulate::TestKind;
+    let s = edited(&session5_rock("third-trial"), |raw| {
+        raw.specimen.pl_width_mm = 20.0;
+        raw.specimen.pl_height_mm = 20.0;
+        raw.point_load_test.invalid_retests = 0;
+    });
+    let lab = LabData::load(&s.lab_dir).unwrap();
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
+    let job = TwinJob {
+        test: TestKind::PointLoad,
+        sample_id: "SH-1".into(),
+        orientation: Orientation::Parallel,
+        seed: 3,
+        scale: None,
+    };
+    let (twins, _) = run_twins(&s, &[job], &bars).unwrap();
+    let trial = |id: &str, scale: f64, kn: f64| {
+        let mut t: Twin = twins[0].clone();
+        t.job.sample_id = id.into();
+        t.job.scale = Some(scale);
+        t.outcome.point_load.as_mut().unwrap().peak_force = kn * 1e3;
+        t
+    };
+    // SH-1: +15% and +10%, both outside 5%; SH-2: +2.9% and +5.7%, the first within.
+    let first = vec![trial("SH-1", 1.2, 0.46), trial("SH-2", 1.0, 0.36)];
+    let second = vec![trial("SH-1", 1.1, 0.44), trial("SH-2", 1.05, 0.37)];
+    let kept = closest_trials(&lab, &first, &second);
+    assert_eq!(kept[0].job.scale, Some(1.1));
+    assert_eq!(kept[1].job.scale, Some(1.0));
+    let third = fit_jobs_third(&lab, &first, &second, &kept, 0.05);
+    assert_eq!(third.len(), 1, "{third:?}");
+    assert_eq!(third[0].sample_id, "SH-1");
+    // The exponent a = ln(0.44 / 0.46) / ln(1.1 / 1.2); the step 1.1 (0.40 / 0.44)^(1 / a).
+    let a = (0.44f64 / 0.46).ln() / (1.1f64 / 1.2).ln();
+    let expected = 1.1 * (0.40f64 / 0.44).powf(1.0 / a);
+    let got = third[0].scale.unwrap();
+    assert!(
+        (got / expected - 1.0).abs() < 1e-12,
+        "{got} against {expected}"
+    );
+    // The third trial is kept when it lands nearer, and only then.
+    let landed = closest_trials(&lab, &kept, &[trial("SH-1", got, 0.41)]);
+    assert_eq!(landed[0].job.scale, Some(got));
+    assert_eq!(landed[1].job.scale, Some(1.0));
+    let farther = closest_trials(&lab, &kept, &[trial("SH-1", got, 0.30)]);
+    assert_eq!(farther[0].job.scale, Some(1.1));
+    let _ = std::fs::remove_dir_all(&s.cache_dir);
+}
+
 /// The UCS stop (past the peak, below `stop_drop` = 60% of it) ends no test before its peak,
 /// on a specimen that carries more after a dip: a perpendicular specimen of the kind of
 /// tests/calibration.rs (stiff rock, 20 x 40 mm, laminae 2.5 mm apart; the calibration's
