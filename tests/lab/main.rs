@@ -434,6 +434,16 @@ fn rock_study(name: &str, matrix: [f64; 3], joints: [f64; 4]) -> Study {
     })
 }
 
+/// Session 5's rock on a square point-load block of `mm` (0.7 mm discs), without ISRM
+/// retests: the small block of the point-load tests.
+fn block_study(name: &str, mm: f64) -> Study {
+    edited(&session5_rock(name), |raw| {
+        raw.specimen.pl_width_mm = mm;
+        raw.specimen.pl_height_mm = mm;
+        raw.point_load_test.invalid_retests = 0;
+    })
+}
+
 /// The shipped study with session 5's calibrated rock (shipped until session 21, now
 /// `studies/superseded-calibration-e7d2ce2/calibrated.toml`; rounded): the rock the tests below
 /// were measured on. The shipped calibration's strengths are 1.9 / 0.79 / 2.9 / 2.7 times its
@@ -716,11 +726,7 @@ fn an_invalid_point_load_test_is_repeated_on_another_packing_and_recorded() {
 fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_force() {
     use shale_dem::calibrate::stop_point_load_at_failure;
     use shale_dem::simulate::{simulate, TestKind};
-    let full = edited(&session5_rock("failure-stop"), |raw| {
-        raw.specimen.pl_width_mm = 25.0;
-        raw.specimen.pl_height_mm = 25.0;
-        raw.point_load_test.invalid_retests = 0;
-    });
+    let full = block_study("failure-stop", 25.0);
     let early = edited(&full, stop_point_load_at_failure);
     let (mut saved, mut split, mut whole) = (0u64, 0, 0);
     for angle in [0.0, 90.0] {
@@ -763,11 +769,7 @@ fn a_calibration_point_load_test_stopped_at_its_failure_reads_the_full_tests_for
 #[test]
 fn point_load_blocks_are_built_of_their_own_disc_size() {
     use shale_dem::simulate::{simulate, TestKind};
-    let coarse = edited(&session5_rock("pl-rmin"), |raw| {
-        raw.specimen.pl_width_mm = 20.0;
-        raw.specimen.pl_height_mm = 20.0;
-        raw.point_load_test.invalid_retests = 0;
-    });
+    let coarse = block_study("pl-rmin", 20.0);
     let fine = edited(&coarse, |raw| raw.specimen.pl_rmin_mm = Some(0.495));
     assert_eq!(fine.for_test(TestKind::Ucs).rmin, coarse.rmin);
     assert_eq!(fine.for_test(TestKind::PointLoad).rmin, 0.495e-3);
@@ -800,11 +802,7 @@ fn a_cached_twin_is_reused_only_for_its_own_job() {
     use shale_dem::data::Orientation;
     use shale_dem::pipeline::{run_twins, TwinJob};
     use shale_dem::simulate::TestKind;
-    let s = edited(&session5_rock("twin-cache"), |raw| {
-        raw.specimen.pl_width_mm = 20.0;
-        raw.specimen.pl_height_mm = 20.0;
-        raw.point_load_test.invalid_retests = 0;
-    });
+    let s = block_study("twin-cache", 20.0);
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
     let job = |orientation| TwinJob {
         test: TestKind::PointLoad,
@@ -842,11 +840,7 @@ fn the_fit_takes_a_third_trial_only_where_both_trials_missed() {
     use shale_dem::data::{LabData, Orientation};
     use shale_dem::pipeline::{closest_trials, fit_jobs_third, run_twins, Twin, TwinJob};
     use shale_dem::simulate::TestKind;
-    let s = edited(&session5_rock("third-trial"), |raw| {
-        raw.specimen.pl_width_mm = 20.0;
-        raw.specimen.pl_height_mm = 20.0;
-        raw.point_load_test.invalid_retests = 0;
-    });
+    let s = block_study("third-trial", 20.0);
     let lab = LabData::load(&s.lab_dir).unwrap();
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::hidden());
     let job = TwinJob {
