@@ -38,12 +38,7 @@ fn main() -> anyhow::Result<()> {
         let mut total = 0;
         for s in &studies {
             let family = |test: &str, param: &str| {
-                let kind = match test {
-                    "ucs" => TestKind::Ucs,
-                    "pl" => TestKind::PointLoad,
-                    _ => return None,
-                };
-                Some(family_sha256(&s.raw, kind, param))
+                TestKind::from_name(test).map(|kind| family_sha256(&s.raw, kind, param))
             };
             let (out, n) = stamp_model(&text, &s.config_sha256, &s.model_sha256, &family);
             if n > 0 {

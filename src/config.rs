@@ -683,10 +683,7 @@ pub fn family_sha256(raw: &RawConfig, test: crate::simulate::TestKind, param: &s
         _ => {}
     }
     let family = Family {
-        test: match test {
-            TestKind::Ucs => "ucs",
-            TestKind::PointLoad => "pl",
-        },
+        test: test.name(),
         swept: param,
         specimen,
         matrix: &raw.matrix,

@@ -324,10 +324,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             if calibrated {
                 base = shale_dem::calibrate::CalibratedFile::applied(&base)?;
             }
-            let kind = match test.as_str() {
-                "ucs" => TestKind::Ucs,
-                "pl" | "point_load" => TestKind::PointLoad,
-                other => anyhow::bail!("unknown test '{other}': use ucs or pl"),
+            let Some(kind) = TestKind::from_name(&test) else {
+                anyhow::bail!("unknown test '{test}': use ucs or pl");
             };
             let angle = parse_orientation(&orientation).map_err(anyhow::Error::msg)?;
             let mut previous: Option<f64> = None;
@@ -382,7 +380,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 let peaks: Vec<f64> = runs.iter().map(|r| r.peak).collect();
                 let mean = peaks.iter().sum::<f64>() / peaks.len() as f64;
                 let line = shale_dem::studies::SweepLine {
-                    test: if kind == TestKind::Ucs { "ucs" } else { "pl" }.into(),
+                    test: kind.name().into(),
                     param: param.clone(),
                     value: v,
                     orientation: orientation.clone(),
@@ -464,10 +462,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             if calibrated {
                 study = shale_dem::calibrate::CalibratedFile::applied(&study)?;
             }
-            let kind = match test.as_str() {
-                "ucs" => TestKind::Ucs,
-                "pl" | "point_load" => TestKind::PointLoad,
-                other => anyhow::bail!("unknown test '{other}': use ucs or pl"),
+            let Some(kind) = TestKind::from_name(&test) else {
+                anyhow::bail!("unknown test '{test}': use ucs or pl");
             };
             let angle = parse_orientation(&orientation).map_err(anyhow::Error::msg)?;
             let seed = seed.unwrap_or(study.seed);

@@ -23,6 +23,25 @@ pub enum TestKind {
     PointLoad,
 }
 
+impl TestKind {
+    /// The test's name in study lines and on the command line: "ucs" or "pl".
+    pub fn name(self) -> &'static str {
+        match self {
+            TestKind::Ucs => "ucs",
+            TestKind::PointLoad => "pl",
+        }
+    }
+
+    /// The test named `s` ("ucs", "pl" or "point_load").
+    pub fn from_name(s: &str) -> Option<TestKind> {
+        match s {
+            "ucs" => Some(TestKind::Ucs),
+            "pl" | "point_load" => Some(TestKind::PointLoad),
+            _ => None,
+        }
+    }
+}
+
 /// Loading direction relative to the lamination: "parallel" (0 deg), "perpendicular"
 /// (90 deg) or an angle in degrees between the planes and the loading axis.
 pub fn parse_orientation(s: &str) -> Result<f64, String> {

@@ -76,6 +76,24 @@ enum Judged<'a> {
     Config(&'a str),
 }
 
+impl Judged<'_> {
+    fn hash(&self) -> &str {
+        match self {
+            Judged::Family(h) | Judged::Model(h) | Judged::Config(h) => h,
+        }
+    }
+
+    /// `hash` (this kind's) shortened and named.
+    fn label(&self, hash: &str) -> String {
+        let kind = match self {
+            Judged::Family(_) => "model family",
+            Judged::Model(_) => "model",
+            Judged::Config(_) => "config",
+        };
+        format!("{kind} {}", short(hash))
+    }
+}
+
 impl SweepLine {
     fn judged(&self) -> Judged<'_> {
         if !self.family_sha256.is_empty() {
@@ -87,21 +105,10 @@ impl SweepLine {
         }
     }
 
-    /// The test this line ran, if it names one.
-    fn kind(&self) -> Option<crate::simulate::TestKind> {
-        use crate::simulate::TestKind;
-        match self.test.as_str() {
-            "ucs" => Some(TestKind::Ucs),
-            "pl" => Some(TestKind::PointLoad),
-            _ => None,
-        }
-    }
-
     /// What `study` would record in the field this line is judged by.
     fn study_hash(&self, study: &Study) -> String {
         match self.judged() {
-            Judged::Family(_) => self
-                .kind()
+            Judged::Family(_) => crate::simulate::TestKind::from_name(&self.test)
                 .map(|k| crate::config::family_sha256(&study.raw, k, &self.param))
                 .unwrap_or_default(),
             Judged::Model(_) => study.model_sha256.clone(),
@@ -114,10 +121,7 @@ impl SweepLine {
     /// settings), else of the same model, else of the same config file.
     pub fn ran_on(&self, study: &Study) -> bool {
         let theirs = self.study_hash(study);
-        !theirs.is_empty()
-            && match self.judged() {
-                Judged::Family(h) | Judged::Model(h) | Judged::Config(h) => h == theirs,
-            }
+        !theirs.is_empty() && self.judged().hash() == theirs
     }
 
     /// Whether two lines come from one configuration, judged by the most specific hash both
@@ -134,21 +138,13 @@ impl SweepLine {
 
     /// The hash this line is judged by, shortened and named.
     fn configuration(&self) -> String {
-        match self.judged() {
-            Judged::Family(h) => format!("model family {}", short(h)),
-            Judged::Model(h) => format!("model {}", short(h)),
-            Judged::Config(h) => format!("config {}", short(h)),
-        }
+        let j = self.judged();
+        j.label(j.hash())
     }
 
     /// `study`'s hash of the kind this line is judged by, shortened and named.
     fn named(&self, study: &Study) -> String {
-        let h = self.study_hash(study);
-        match self.judged() {
-            Judged::Family(_) => format!("model family {}", short(&h)),
-            Judged::Model(_) => format!("model {}", short(&h)),
-            Judged::Config(_) => format!("config {}", short(&h)),
-        }
+        self.judged().label(&self.study_hash(study))
     }
 }
 
