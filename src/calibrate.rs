@@ -1935,7 +1935,31 @@ impl CalibratedFile {
     }
 
     /// The study with these parameters in place of the config's; its hash covers both files.
+    ///
+    /// The file's strengths were fitted at the disc size its `[matrix]` states them at
+    /// (`strength_rmin_mm`, or none: as stated at every size). A config that states another
+    /// is refused: the file would otherwise override it without a word, and its point-load
+    /// blocks (at their own disc size) would run strengths the calibration never saw.
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
+        let (config, file) = (
+            study.raw.matrix.strength_rmin_mm,
+            self.matrix.strength_rmin_mm,
+        );
+        if config != file {
+            let settings = study.raw.calibration.clone().unwrap_or_default();
+            let mm = |v: Option<f64>| match v {
+                Some(r) => format!("strength_rmin_mm = {r}"),
+                None => "no strength_rmin_mm".to_string(),
+            };
+            bail!(
+                "{}'s [matrix] states {}, the calibrated parameters in {} were fitted with {}: \
+                 state the same in both, or recalibrate",
+                study.config_path.display(),
+                mm(config),
+                settings.file_path(&study.config_path).display(),
+                mm(file)
+            );
+        }
         let mut raw = study.raw.clone();
         raw.matrix = self.matrix.clone();
         raw.lamination = self.lamination.clone();
@@ -2097,6 +2121,36 @@ mod tests {
             problem.start.as_ref().map(|s| s.1.as_str()),
             Some(sha.as_str())
         );
+    }
+
+    #[test]
+    fn a_file_fitted_at_another_stated_disc_size_is_refused_and_a_start_keeps_the_configs() {
+        let study = shipped_study();
+        let (mut file, sha) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
+        let stated = study.raw.matrix.strength_rmin_mm;
+        for other in [None, Some(0.5), Some(0.7)] {
+            file.matrix.strength_rmin_mm = other;
+            let applied = file.apply(&study, &sha);
+            if other == stated {
+                let s = applied.expect("the same stated size is applied");
+                assert_eq!(s.raw.matrix.strength_rmin_mm, stated);
+                assert_eq!(s.raw.matrix.tensile_mpa, file.matrix.tensile_mpa);
+            } else {
+                let e = format!("{:#}", applied.expect_err("another stated size is refused"));
+                assert!(
+                    e.contains("pipeline.toml") && e.contains("calibrated.toml"),
+                    "{e}"
+                );
+                assert!(e.contains("strength_rmin_mm"), "{e}");
+            }
+        }
+        // A warm start takes the file's knobs and keeps the config's stated size: the
+        // refit of session 36 started from a file fitted without one.
+        let (_, mut problem) = problem();
+        file.matrix.strength_rmin_mm = None;
+        problem.start_from(&file, Path::new("calibrated.toml"), &sha).unwrap();
+        assert_eq!(problem.base.matrix.strength_rmin_mm, stated);
+        assert_eq!(problem.base.matrix.tensile_mpa, file.matrix.tensile_mpa);
     }
 
     #[test]
