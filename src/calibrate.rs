@@ -2144,11 +2144,13 @@ mod tests {
                 assert!(e.contains("strength_rmin_mm"), "{e}");
             }
         }
-        // A warm start takes the file's knobs and keeps the config's stated size: the
-        // refit of session 36 started from a file fitted without one.
+        // A warm start takes the file's knobs and keeps the config's stated size, from a file
+        // fitted without one too (a refit after the config states one).
         let (_, mut problem) = problem();
         file.matrix.strength_rmin_mm = None;
-        problem.start_from(&file, Path::new("calibrated.toml"), &sha).unwrap();
+        problem
+            .start_from(&file, Path::new("calibrated.toml"), &sha)
+            .unwrap();
         assert_eq!(problem.base.matrix.strength_rmin_mm, stated);
         assert_eq!(problem.base.matrix.tensile_mpa, file.matrix.tensile_mpa);
     }

@@ -105,6 +105,32 @@ fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
             }
         }
     }
+    // The UCS resolution studies the report judges the default disc size by: the shipped
+    // model's too, at the default size among others (since session 36; the parallel one was
+    // session 21's model until then).
+    for orientation in ["parallel", "perpendicular"] {
+        let name = format!("resolution-ucs-{orientation}.jsonl");
+        let s = sweeps
+            .iter()
+            .find(|s| s.file == name)
+            .unwrap_or_else(|| panic!("{name} is not in {}", study.studies_dir.display()));
+        for (k, l) in s.lines.iter().enumerate() {
+            assert!(
+                l.ran_on(&calibrated),
+                "{name} line {}: family {:?} (config {}), the shipped model is {}",
+                k + 1,
+                l.family_sha256,
+                l.config_sha256,
+                calibrated.model_sha256
+            );
+        }
+        assert!(
+            s.values
+                .iter()
+                .any(|v| (v.value * 1e-3 / study.rmin - 1.0).abs() < 1e-9),
+            "{name} has no specimens at the default smallest radius"
+        );
+    }
 }
 
 /// Two specimens per test, as the shipped calibration (`calibration.seeds = 2`), 4.5 min.
