@@ -2125,33 +2125,38 @@ mod tests {
 
     #[test]
     fn a_file_fitted_at_another_stated_disc_size_is_refused_and_a_start_keeps_the_configs() {
-        let study = shipped_study();
+        let shipped = shipped_study();
         let (mut file, sha) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
-        let stated = study.raw.matrix.strength_rmin_mm;
-        for other in [None, Some(0.5), Some(0.7)] {
-            file.matrix.strength_rmin_mm = other;
-            let applied = file.apply(&study, &sha);
-            if other == stated {
-                let s = applied.expect("the same stated size is applied");
-                assert_eq!(s.raw.matrix.strength_rmin_mm, stated);
-                assert_eq!(s.raw.matrix.tensile_mpa, file.matrix.tensile_mpa);
-            } else {
-                let e = format!("{:#}", applied.expect_err("another stated size is refused"));
-                assert!(
-                    e.contains("pipeline.toml") && e.contains("calibrated.toml"),
-                    "{e}"
-                );
-                assert!(e.contains("strength_rmin_mm"), "{e}");
+        for stated in [None, Some(0.7)] {
+            let mut raw = shipped.raw.clone();
+            raw.matrix.strength_rmin_mm = stated;
+            let study = Study::from_raw(raw, &shipped.config_path, "s".into()).unwrap();
+            for other in [None, Some(0.5), Some(0.7)] {
+                file.matrix.strength_rmin_mm = other;
+                let applied = file.apply(&study, &sha);
+                if other == stated {
+                    let s = applied.expect("the same stated size is applied");
+                    assert_eq!(s.raw.matrix.strength_rmin_mm, stated);
+                    assert_eq!(s.raw.matrix.tensile_mpa, file.matrix.tensile_mpa);
+                } else {
+                    let e = format!("{:#}", applied.expect_err("another stated size is refused"));
+                    assert!(
+                        e.contains("pipeline.toml") && e.contains("calibrated.toml"),
+                        "{e}"
+                    );
+                    assert!(e.contains("strength_rmin_mm"), "{e}");
+                }
             }
         }
         // A warm start takes the file's knobs and keeps the config's stated size, from a file
         // fitted without one too (a refit after the config states one).
         let (_, mut problem) = problem();
+        problem.base.matrix.strength_rmin_mm = Some(0.7);
         file.matrix.strength_rmin_mm = None;
         problem
             .start_from(&file, Path::new("calibrated.toml"), &sha)
             .unwrap();
-        assert_eq!(problem.base.matrix.strength_rmin_mm, stated);
+        assert_eq!(problem.base.matrix.strength_rmin_mm, Some(0.7));
         assert_eq!(problem.base.matrix.tensile_mpa, file.matrix.tensile_mpa);
     }
 

@@ -71,45 +71,8 @@ fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
     let study = Study::load(&root.join("pipeline.toml")).expect("shipped pipeline.toml loads");
     let calibrated = CalibratedFile::applied(&study).expect("shipped calibrated.toml applies");
     let sweeps = shale_dem::studies::load(&study.studies_dir).expect("shipped studies load");
-    for (test, speed) in [
-        ("ucs", calibrated.ucs.platen_speed),
-        ("pl", calibrated.point_load.speed),
-    ] {
-        for orientation in ["parallel", "perpendicular"] {
-            for kind in ["rate", "timestep"] {
-                let name = format!("{kind}-{test}-{orientation}.jsonl");
-                let s = sweeps
-                    .iter()
-                    .find(|s| s.file == name)
-                    .unwrap_or_else(|| panic!("{name} is not in {}", study.studies_dir.display()));
-                for (k, l) in s.lines.iter().enumerate() {
-                    assert!(
-                        l.ran_on(&calibrated),
-                        "{name} line {}: family {:?}, model {:?} (config {}), the shipped model \
-                         is {}",
-                        k + 1,
-                        l.family_sha256,
-                        l.model_sha256,
-                        l.config_sha256,
-                        calibrated.model_sha256
-                    );
-                }
-                if kind == "rate" {
-                    assert!(
-                        s.values
-                            .iter()
-                            .any(|v| (v.value / speed - 1.0).abs() < 1e-9),
-                        "{name} has no specimens at the pipeline's {speed} m/s"
-                    );
-                }
-            }
-        }
-    }
-    // The UCS resolution studies the report judges the default disc size by: the shipped
-    // model's too, at the default size among others (since session 36; the parallel one was
-    // session 21's model until then).
-    for orientation in ["parallel", "perpendicular"] {
-        let name = format!("resolution-ucs-{orientation}.jsonl");
+    // The study in `name`, every line of it run on the shipped model.
+    let of_the_shipped_model = |name: &str| {
         let s = sweeps
             .iter()
             .find(|s| s.file == name)
@@ -117,15 +80,40 @@ fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
         for (k, l) in s.lines.iter().enumerate() {
             assert!(
                 l.ran_on(&calibrated),
-                "{name} line {}: family {:?} (config {}), the shipped model is {}",
+                "{name} line {}: family {:?}, model {:?} (config {}), the shipped model is {}",
                 k + 1,
                 l.family_sha256,
+                l.model_sha256,
                 l.config_sha256,
                 calibrated.model_sha256
             );
         }
+        s
+    };
+    for (test, speed) in [
+        ("ucs", calibrated.ucs.platen_speed),
+        ("pl", calibrated.point_load.speed),
+    ] {
+        for orientation in ["parallel", "perpendicular"] {
+            of_the_shipped_model(&format!("timestep-{test}-{orientation}.jsonl"));
+            let name = format!("rate-{test}-{orientation}.jsonl");
+            assert!(
+                of_the_shipped_model(&name)
+                    .values
+                    .iter()
+                    .any(|v| (v.value / speed - 1.0).abs() < 1e-9),
+                "{name} has no specimens at the pipeline's {speed} m/s"
+            );
+        }
+    }
+    // The UCS resolution studies the report judges the default disc size by: the shipped
+    // model's too, at the default size among others (since session 36; the parallel one was
+    // session 21's model until then).
+    for orientation in ["parallel", "perpendicular"] {
+        let name = format!("resolution-ucs-{orientation}.jsonl");
         assert!(
-            s.values
+            of_the_shipped_model(&name)
+                .values
                 .iter()
                 .any(|v| (v.value * 1e-3 / study.rmin - 1.0).abs() < 1e-9),
             "{name} has no specimens at the default smallest radius"
