@@ -1921,10 +1921,15 @@ impl CalibratedFile {
         Ok((f, format!("{:x}", sha2::Sha256::digest(&bytes))))
     }
 
-    /// The file the study's `[calibration]` names (relative to its config), and its SHA-256.
-    pub fn read_for(study: &Study) -> anyhow::Result<(CalibratedFile, String)> {
+    /// The path of the file the study's `[calibration]` names (relative to its config).
+    pub fn path_for(study: &Study) -> PathBuf {
         let settings = study.raw.calibration.clone().unwrap_or_default();
-        CalibratedFile::read(&settings.file_path(&study.config_path))
+        settings.file_path(&study.config_path)
+    }
+
+    /// The file at [`CalibratedFile::path_for`] and its SHA-256.
+    pub fn read_for(study: &Study) -> anyhow::Result<(CalibratedFile, String)> {
+        CalibratedFile::read(&CalibratedFile::path_for(study))
     }
 
     /// The study with the parameters of the file its `[calibration]` names in place of the
@@ -1946,7 +1951,6 @@ impl CalibratedFile {
             self.matrix.strength_rmin_mm,
         );
         if config != file {
-            let settings = study.raw.calibration.clone().unwrap_or_default();
             let mm = |v: Option<f64>| match v {
                 Some(r) => format!("strength_rmin_mm = {r}"),
                 None => "no strength_rmin_mm".to_string(),
@@ -1956,7 +1960,7 @@ impl CalibratedFile {
                  state the same in both, or recalibrate",
                 study.config_path.display(),
                 mm(config),
-                settings.file_path(&study.config_path).display(),
+                CalibratedFile::path_for(study).display(),
                 mm(file)
             );
         }

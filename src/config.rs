@@ -574,7 +574,10 @@ fn matrix_model(
         ("tensile_mpa", m.tensile_mpa),
         ("cohesion_mpa", m.cohesion_mpa),
         ("radius_mult", m.radius_mult),
-    ] {
+    ]
+    .into_iter()
+    .chain(m.strength_rmin_mm.map(|r| ("strength_rmin_mm", r)))
+    {
         if !(v > 0.0 && v.is_finite()) {
             return Err(bad(
                 &f(name),
@@ -584,14 +587,6 @@ fn matrix_model(
     }
     if !(m.friction >= 0.0) {
         return Err(bad(&f("friction"), "must be >= 0"));
-    }
-    if let Some(r) = m.strength_rmin_mm {
-        if !(r > 0.0 && r.is_finite()) {
-            return Err(bad(
-                &f("strength_rmin_mm"),
-                &format!("must be a positive number, got {r}"),
-            ));
-        }
     }
     if !(0.0..90.0).contains(&m.friction_angle_deg) {
         return Err(bad(&f("friction_angle_deg"), "must be in [0, 90)"));
