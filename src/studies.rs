@@ -453,6 +453,15 @@ fn pairs(a: &Value, b: &Value) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// The ratio of means mean(y) / mean(x) of paired samples (the same specimens) and its standard
+/// error, sd(y - R x) / (sqrt(n) mean(x)) (first order); the error is NaN below two pairs.
+fn paired_ratio(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
+    let (mx, my) = (stats::mean(x).ok()?, stats::mean(y).ok()?);
+    let r = my / mx;
+    let d: Vec<f64> = x.iter().zip(y).map(|(a, b)| b - r * a).collect();
+    Some((r, (sample_var(&d) / x.len() as f64).sqrt() / mx))
+}
+
 /// The change of the mean peak from value `from` to value `to`, if the sweep has both. A
 /// speed or timestep sweep is paired by seed (the common seeds only): the standard error of
 /// the ratio of means R is sd(b - R a) / (sqrt(n) mean(a)). A disc-size sweep is not (every
@@ -464,10 +473,7 @@ pub fn change(s: &Sweep, from: f64, to: f64) -> Option<Change> {
     if paired {
         let (x, y) = pairs(a, b);
         let n = x.len();
-        let (ma, mb) = (stats::mean(&x).ok()?, stats::mean(&y).ok()?);
-        let r = mb / ma;
-        let d: Vec<f64> = x.iter().zip(&y).map(|(a, b)| b - r * a).collect();
-        let se = (sample_var(&d) / n as f64).sqrt() / ma;
+        let (r, se) = paired_ratio(&x, &y)?;
         Some(Change {
             relative: r - 1.0,
             se,
@@ -701,8 +707,212 @@ fn judged_median(m: &MedianChange, tolerance: f64) -> String {
 /// One sentence per sweep: its values, means and changes, and, where it holds the pipeline's
 /// own setting and the next one (half the speed; the smallest radius over sqrt 2, about twice
 /// the discs), whether that change meets the criterion, judged on its 95% interval.
+/// Then, where the UCS resolution studies of both orientations and of the isotropic matrix
+/// ran on one model, what the UCS anisotropy is made of ([`anisotropy`]).
 pub fn statements(study: &Study, sweeps: &[Sweep]) -> Vec<String> {
-    sweeps.iter().filter_map(|s| statement(study, s)).collect()
+    let mut out: Vec<String> = sweeps.iter().filter_map(|s| statement(study, s)).collect();
+    out.extend(anisotropy_statement(anisotropy(sweeps)));
+    out
+}
+
+/// The UCS of one orientation as a share of the isotropic matrix's, at one disc size, on the
+/// same packings (the same seed at the same smallest radius packs the same specimen; the
+/// laminae only decide which of its contacts are smooth joints).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Share {
+    /// Mean UCS with the laminae over the mean without them (ratio of means).
+    pub ratio: f64,
+    /// Its standard error, paired by packing ([`paired_ratio`]).
+    pub se: f64,
+    pub n: usize,
+}
+
+impl Share {
+    fn interval(&self) -> (f64, f64) {
+        let h = t975(self.n.saturating_sub(1)) * self.se;
+        (self.ratio - h, self.ratio + h)
+    }
+}
+
+/// One disc size of [`anisotropy`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnisotropyAt {
+    /// Smallest disc radius (mm).
+    pub rmin_mm: f64,
+    /// Laminae along the load (parallel) and across it (perpendicular).
+    pub parallel: Share,
+    pub perpendicular: Share,
+}
+
+impl AnisotropyAt {
+    /// Perpendicular over parallel UCS.
+    pub fn anisotropy(&self) -> f64 {
+        self.perpendicular.ratio / self.parallel.ratio
+    }
+}
+
+/// The change of a [`Share`] from one disc size to the next finer one (new packings: the two
+/// errors add), with its 95% interval on the smaller sample's degrees of freedom.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShareChange {
+    pub delta: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl ShareChange {
+    fn between(a: &Share, b: &Share) -> ShareChange {
+        let delta = b.ratio - a.ratio;
+        let h = t975(a.n.min(b.n).saturating_sub(1)) * (a.se * a.se + b.se * b.se).sqrt();
+        ShareChange {
+            delta,
+            lo: delta - h,
+            hi: delta + h,
+        }
+    }
+
+    /// Whether the whole interval lies on one side of zero.
+    pub fn measured(&self) -> bool {
+        self.lo > 0.0 || self.hi < 0.0
+    }
+}
+
+/// The UCS resolution studies decomposed: at every disc size that the parallel, the
+/// perpendicular and the isotropic (no laminae) study share, each orientation's UCS as a share
+/// of the isotropic matrix's on the same packings, coarsest size first, and the files. A seed
+/// whose disc counts differ between the studies is not the same packing and is left out. None
+/// unless the three studies exist and ran on one configuration (model family), or they share
+/// no disc size with two such packings.
+pub fn anisotropy(sweeps: &[Sweep]) -> Option<(Vec<AnisotropyAt>, [String; 3])> {
+    let find = |laminated: bool, orientation: &str| {
+        sweeps.iter().find(|s| {
+            s.lines.first().is_some_and(|l| {
+                l.test == "ucs"
+                    && l.param == "rmin"
+                    && l.laminated == laminated
+                    && (!laminated || l.orientation == orientation)
+            })
+        })
+    };
+    let iso = find(false, "")?;
+    let par = find(true, "parallel")?;
+    let perp = find(true, "perpendicular")?;
+    let first = |s: &Sweep| s.lines.first().cloned();
+    let (i0, a0, e0) = (first(iso)?, first(par)?, first(perp)?);
+    if !(i0.same_configuration(&a0) && i0.same_configuration(&e0)) {
+        return None;
+    }
+    let share = |iso: &Value, laminated: &Value| -> Option<Share> {
+        let (x, y): (Vec<f64>, Vec<f64>) = iso
+            .seeds
+            .iter()
+            .enumerate()
+            .filter_map(|(k, seed)| {
+                let j = laminated.seeds.iter().position(|s| s == seed)?;
+                (laminated.particles[j] == iso.particles[k])
+                    .then_some((iso.peaks[k], laminated.peaks[j]))
+            })
+            .unzip();
+        if x.len() < 2 {
+            return None;
+        }
+        let (ratio, se) = paired_ratio(&x, &y)?;
+        Some(Share {
+            ratio,
+            se,
+            n: x.len(),
+        })
+    };
+    fn at(s: &Sweep, v: f64) -> Option<&Value> {
+        s.values.iter().find(|w| close(w.value, v))
+    }
+    let mut sizes: Vec<AnisotropyAt> = iso
+        .values
+        .iter()
+        .filter_map(|v| {
+            Some(AnisotropyAt {
+                rmin_mm: v.value,
+                parallel: share(v, at(par, v.value)?)?,
+                perpendicular: share(v, at(perp, v.value)?)?,
+            })
+        })
+        .collect();
+    if sizes.is_empty() {
+        return None;
+    }
+    sizes.sort_by(|a, b| b.rmin_mm.total_cmp(&a.rmin_mm));
+    Some((
+        sizes,
+        [par.file.clone(), perp.file.clone(), iso.file.clone()],
+    ))
+}
+
+/// The report's sentence on [`anisotropy`]: the shares at each disc size and how each moves
+/// one size finer, judged on its 95% interval.
+fn anisotropy_statement(found: Option<(Vec<AnisotropyAt>, [String; 3])>) -> Option<String> {
+    let (sizes, files) = found?;
+    let share = |s: &Share| {
+        let (lo, hi) = s.interval();
+        format!("{:.3} (95% {lo:.3} to {hi:.3})", s.ratio)
+    };
+    let at: Vec<String> = sizes
+        .iter()
+        .map(|a| {
+            format!(
+                "at {} mm {} along the load and {} across it ({} and {} packings; \
+                 perpendicular over parallel {:.2})",
+                a.rmin_mm,
+                share(&a.parallel),
+                share(&a.perpendicular),
+                a.parallel.n,
+                a.perpendicular.n,
+                a.anisotropy()
+            )
+        })
+        .collect();
+    let mut moved = false;
+    let changes: Vec<String> = sizes
+        .windows(2)
+        .map(|w| {
+            let mut said = |name: &str, c: ShareChange| {
+                moved |= c.measured();
+                let how = match (c.measured(), c.delta > 0.0) {
+                    (true, true) => "rises",
+                    (true, false) => "falls",
+                    (false, _) => "moves, not measurably,",
+                };
+                format!(
+                    "the {name} share {how} by {:+.3} (95% {:+.3} to {:+.3})",
+                    c.delta, c.lo, c.hi
+                )
+            };
+            let par = said(
+                "parallel",
+                ShareChange::between(&w[0].parallel, &w[1].parallel),
+            );
+            let perp = said(
+                "perpendicular",
+                ShareChange::between(&w[0].perpendicular, &w[1].perpendicular),
+            );
+            format!(
+                " From {} to {} mm {par} and {perp}.",
+                w[0].rmin_mm, w[1].rmin_mm
+            )
+        })
+        .collect();
+    Some(format!(
+        "What the UCS anisotropy is made of, on the same packings with and without the laminae \
+         (the UCS with them over the isotropic matrix's): {}.{}{} [{}]",
+        at.join("; "),
+        changes.concat(),
+        if moved {
+            " A share that moves with the disc size is anisotropy the discretization makes, \
+             not the laminae's material (README, resolution)."
+        } else {
+            ""
+        },
+        files.join(", ")
+    ))
 }
 
 fn statement(study: &Study, s: &Sweep) -> Option<String> {
@@ -1509,5 +1719,98 @@ mod tests {
             .unwrap()
             .cracks
             .is_empty());
+    }
+
+    /// The three UCS resolution studies of one model, at 0.7 and 0.495 mm on the same twelve
+    /// packings per size: the isotropic matrix `BASE` (then 12% weaker), the laminae across
+    /// the load 0.90 of it at both sizes, the laminae along it `par` of it, each specimen off
+    /// by a jitter.
+    fn decomposed(par: [f64; 2], jitter: [f64; 2]) -> Vec<Sweep> {
+        let study = |orientation: &str, laminated: bool, share: [f64; 2], jit: [f64; 2]| {
+            let lines = [(0.7, 1.0, 0), (0.495, 0.88, 1)]
+                .map(|(r, size, k)| {
+                    let mut l = line("rmin", r, &SEEDS, &moved(size * share[k], jit[k]));
+                    l.orientation = orientation.into();
+                    l.laminated = laminated;
+                    l
+                })
+                .to_vec();
+            let mut s = sweep(lines).unwrap();
+            s.file = format!("{orientation}-{laminated}.jsonl");
+            s
+        };
+        vec![
+            study("parallel", true, par, jitter),
+            study("perpendicular", true, [0.9, 0.9], [jitter[1], jitter[0]]),
+            study("perpendicular", false, [1.0, 1.0], [0.0, 0.0]),
+        ]
+    }
+
+    #[test]
+    fn a_share_of_the_matrix_strength_hidden_in_the_orientations_is_found_and_none_where_none_moves(
+    ) {
+        // The parallel share rises from 0.56 to 0.66 one doubling finer, each specimen off by
+        // 2-3%: found, with the perpendicular's 0.90 at both sizes not.
+        let (sizes, files) = anisotropy(&decomposed([0.56, 0.66], [0.02, 0.03])).unwrap();
+        assert_eq!(sizes.len(), 2);
+        assert_eq!(sizes[0].rmin_mm, 0.7, "coarsest first");
+        assert!((sizes[0].parallel.ratio - 0.56).abs() < 0.005, "{sizes:?}");
+        assert!((sizes[1].parallel.ratio - 0.66).abs() < 0.005, "{sizes:?}");
+        assert!((sizes[0].perpendicular.ratio - 0.90).abs() < 0.005);
+        assert_eq!(sizes[0].parallel.n, 12);
+        assert!((sizes[0].anisotropy() - 0.90 / 0.56).abs() < 0.02);
+        let par = ShareChange::between(&sizes[0].parallel, &sizes[1].parallel);
+        assert!(par.measured() && par.lo > 0.05 && par.hi < 0.15, "{par:?}");
+        let perp = ShareChange::between(&sizes[0].perpendicular, &sizes[1].perpendicular);
+        assert!(
+            !perp.measured() && perp.lo < 0.0 && perp.hi > 0.0,
+            "{perp:?}"
+        );
+        let text = anisotropy_statement(Some((sizes, files))).unwrap();
+        assert!(text.contains("the parallel share rises by +0.10"), "{text}");
+        assert!(
+            text.contains("the perpendicular share moves, not measurably,"),
+            "{text}"
+        );
+        assert!(
+            text.contains("anisotropy the discretization makes"),
+            "{text}"
+        );
+        assert!(text.contains("parallel-true.jsonl"), "{text}");
+
+        // The same scatter, both shares fixed: nothing is found and nothing is said of the
+        // discretization.
+        let (sizes, files) = anisotropy(&decomposed([0.60, 0.60], [0.02, 0.03])).unwrap();
+        for c in [
+            ShareChange::between(&sizes[0].parallel, &sizes[1].parallel),
+            ShareChange::between(&sizes[0].perpendicular, &sizes[1].perpendicular),
+        ] {
+            assert!(!c.measured(), "{c:?}");
+        }
+        let text = anisotropy_statement(Some((sizes, files))).unwrap();
+        assert!(!text.contains("rises") && !text.contains("falls"), "{text}");
+        assert!(!text.contains("discretization"), "{text}");
+    }
+
+    #[test]
+    fn the_decomposition_pairs_only_the_same_packings_and_only_studies_of_one_model() {
+        let mut sweeps = decomposed([0.56, 0.66], [0.02, 0.03]);
+        // Seed 3 packed another specimen for the parallel study at 0.7 mm: left out there.
+        let k = sweeps[0].values[0]
+            .seeds
+            .iter()
+            .position(|s| *s == 3)
+            .unwrap();
+        sweeps[0].values[0].particles[k] += 1;
+        let (sizes, _) = anisotropy(&sweeps).unwrap();
+        assert_eq!(sizes[0].parallel.n, 11);
+        assert_eq!(sizes[0].perpendicular.n, 12);
+        assert_eq!(sizes[1].parallel.n, 12);
+        // Without the isotropic study, or with one of another model, there is nothing to say.
+        assert!(anisotropy(&sweeps[..2]).is_none());
+        for l in sweeps[2].lines.iter_mut() {
+            l.config_sha256 = "0123".into();
+        }
+        assert!(anisotropy(&sweeps).is_none());
     }
 }

@@ -106,10 +106,11 @@ fn the_shipped_studies_are_of_the_shipped_calibrated_model() {
             );
         }
     }
-    // The UCS resolution studies the report judges the default disc size by: the shipped
-    // model's too, at the default size among others (since session 36; the parallel one was
-    // session 21's model until then).
-    for orientation in ["parallel", "perpendicular"] {
+    // The UCS resolution studies the report judges the default disc size by, and decomposes
+    // the anisotropy with: the shipped model's too, at the default size among others (since
+    // session 36; the parallel one was session 21's model until then, the isotropic one until
+    // session 37).
+    for orientation in ["parallel", "perpendicular", "isotropic"] {
         let name = format!("resolution-ucs-{orientation}.jsonl");
         assert!(
             of_the_shipped_model(&name)
