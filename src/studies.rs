@@ -711,7 +711,7 @@ fn judged_median(m: &MedianChange, tolerance: f64) -> String {
 /// ran on one model, what the UCS anisotropy is made of ([`anisotropy`]).
 pub fn statements(study: &Study, sweeps: &[Sweep]) -> Vec<String> {
     let mut out: Vec<String> = sweeps.iter().filter_map(|s| statement(study, s)).collect();
-    out.extend(anisotropy_statement(anisotropy(sweeps)));
+    out.extend(anisotropy(sweeps).map(|d| anisotropy_statement(study, d)));
     out
 }
 
@@ -777,13 +777,26 @@ impl ShareChange {
     }
 }
 
+/// [`anisotropy`]'s result.
+#[derive(Clone, Debug)]
+pub struct Decomposition {
+    /// Coarsest disc size first.
+    pub sizes: Vec<AnisotropyAt>,
+    /// The parallel, perpendicular and isotropic studies' files.
+    pub files: [String; 3],
+    /// The isotropic study's first line: the configuration all three ran on.
+    first: SweepLine,
+}
+
 /// The UCS resolution studies decomposed: at every disc size that the parallel, the
 /// perpendicular and the isotropic (no laminae) study share, each orientation's UCS as a share
-/// of the isotropic matrix's on the same packings, coarsest size first, and the files. A seed
-/// whose disc counts differ between the studies is not the same packing and is left out. None
-/// unless the three studies exist and ran on one configuration (model family), or they share
-/// no disc size with two such packings.
-pub fn anisotropy(sweeps: &[Sweep]) -> Option<(Vec<AnisotropyAt>, [String; 3])> {
+/// of the isotropic matrix's on the same packings. The first study of each kind in `sweeps`
+/// is taken (the shipped folder has one of each). A seed whose disc counts differ between the
+/// studies is not the same packing and is left out (a check: the same seed and disc size in one
+/// configuration pack the same specimen by construction). None unless the three studies exist
+/// and ran on one configuration (model family), or they share no disc size with two such
+/// packings.
+pub fn anisotropy(sweeps: &[Sweep]) -> Option<Decomposition> {
     let find = |laminated: bool, orientation: &str| {
         sweeps.iter().find(|s| {
             s.lines.first().is_some_and(|l| {
@@ -841,16 +854,21 @@ pub fn anisotropy(sweeps: &[Sweep]) -> Option<(Vec<AnisotropyAt>, [String; 3])> 
         return None;
     }
     sizes.sort_by(|a, b| b.rmin_mm.total_cmp(&a.rmin_mm));
-    Some((
+    Some(Decomposition {
         sizes,
-        [par.file.clone(), perp.file.clone(), iso.file.clone()],
-    ))
+        files: [par.file.clone(), perp.file.clone(), iso.file.clone()],
+        first: i0,
+    })
 }
 
 /// The report's sentence on [`anisotropy`]: the shares at each disc size and how each moves
-/// one size finer, judged on its 95% interval.
-fn anisotropy_statement(found: Option<(Vec<AnisotropyAt>, [String; 3])>) -> Option<String> {
-    let (sizes, files) = found?;
+/// one size finer, judged on its 95% interval, and whether the studies ran on `study`'s model.
+fn anisotropy_statement(study: &Study, d: Decomposition) -> String {
+    let Decomposition {
+        sizes,
+        files,
+        first,
+    } = d;
     let share = |s: &Share| {
         let (lo, hi) = s.interval();
         format!("{:.3} (95% {lo:.3} to {hi:.3})", s.ratio)
@@ -900,9 +918,19 @@ fn anisotropy_statement(found: Option<(Vec<AnisotropyAt>, [String; 3])>) -> Opti
             )
         })
         .collect();
-    Some(format!(
+    let other = if first.ran_on(study) {
+        String::new()
+    } else {
+        format!(
+            " These studies ran on another configuration ({}) than this one ({}): their \
+             numbers describe that one.",
+            first.configuration(),
+            first.named(study)
+        )
+    };
+    format!(
         "What the UCS anisotropy is made of, on the same packings with and without the laminae \
-         (the UCS with them over the isotropic matrix's): {}.{}{} [{}]",
+         (the UCS with them over the isotropic matrix's): {}.{}{}{other} [{}]",
         at.join("; "),
         changes.concat(),
         if moved {
@@ -912,7 +940,7 @@ fn anisotropy_statement(found: Option<(Vec<AnisotropyAt>, [String; 3])>) -> Opti
             ""
         },
         files.join(", ")
-    ))
+    )
 }
 
 fn statement(study: &Study, s: &Sweep) -> Option<String> {
@@ -1751,7 +1779,9 @@ mod tests {
     ) {
         // The parallel share rises from 0.56 to 0.66 one doubling finer, each specimen off by
         // 2-3%: found, with the perpendicular's 0.90 at both sizes not.
-        let (sizes, files) = anisotropy(&decomposed([0.56, 0.66], [0.02, 0.03])).unwrap();
+        let study = shipped();
+        let d = anisotropy(&decomposed([0.56, 0.66], [0.02, 0.03])).unwrap();
+        let sizes = d.sizes.clone();
         assert_eq!(sizes.len(), 2);
         assert_eq!(sizes[0].rmin_mm, 0.7, "coarsest first");
         assert!((sizes[0].parallel.ratio - 0.56).abs() < 0.005, "{sizes:?}");
@@ -1766,7 +1796,7 @@ mod tests {
             !perp.measured() && perp.lo < 0.0 && perp.hi > 0.0,
             "{perp:?}"
         );
-        let text = anisotropy_statement(Some((sizes, files))).unwrap();
+        let text = anisotropy_statement(&study, d);
         assert!(text.contains("the parallel share rises by +0.10"), "{text}");
         assert!(
             text.contains("the perpendicular share moves, not measurably,"),
@@ -1777,17 +1807,23 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("parallel-true.jsonl"), "{text}");
+        // The synthetic studies name another config than the shipped one, and say so.
+        assert!(
+            text.contains("ran on another configuration (config abcdef012345)"),
+            "{text}"
+        );
 
         // The same scatter, both shares fixed: nothing is found and nothing is said of the
         // discretization.
-        let (sizes, files) = anisotropy(&decomposed([0.60, 0.60], [0.02, 0.03])).unwrap();
+        let d = anisotropy(&decomposed([0.60, 0.60], [0.02, 0.03])).unwrap();
+        let sizes = d.sizes.clone();
         for c in [
             ShareChange::between(&sizes[0].parallel, &sizes[1].parallel),
             ShareChange::between(&sizes[0].perpendicular, &sizes[1].perpendicular),
         ] {
             assert!(!c.measured(), "{c:?}");
         }
-        let text = anisotropy_statement(Some((sizes, files))).unwrap();
+        let text = anisotropy_statement(&study, d);
         assert!(!text.contains("rises") && !text.contains("falls"), "{text}");
         assert!(!text.contains("discretization"), "{text}");
     }
@@ -1802,7 +1838,7 @@ mod tests {
             .position(|s| *s == 3)
             .unwrap();
         sweeps[0].values[0].particles[k] += 1;
-        let (sizes, _) = anisotropy(&sweeps).unwrap();
+        let sizes = anisotropy(&sweeps).unwrap().sizes;
         assert_eq!(sizes[0].parallel.n, 11);
         assert_eq!(sizes[0].perpendicular.n, 12);
         assert_eq!(sizes[1].parallel.n, 12);
