@@ -1554,9 +1554,12 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
              sections show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
              {rmin_mm:.2} mm). Below about 4 the parallel strength is a property of the \
              discretisation (README: with 1.3 discs across it roughly doubled per doubling of \
-             the disc count); at 4 an earlier calibration moved +1.4% (4 specimens). What \
-             the shipped configuration's disc size does to both orientations is measured in \
-             the convergence studies above."
+             the disc count). Above it the dependence is smaller, not gone: loaded along the \
+             planes the specimen splits into columns and every column loses a band about two \
+             disc diameters wide, so the parallel UCS is a share of the matrix's that rises \
+             with finer discs (the decomposition of the anisotropy above, where the studies \
+             hold it; README, resolution). What the shipped configuration's disc size does to \
+             both orientations is measured in the convergence studies above."
         )
     }]
     .into_iter()
