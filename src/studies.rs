@@ -213,11 +213,13 @@ impl Value {
         stats::mean(&self.peaks).unwrap_or(f64::NAN)
     }
 
+    /// Where `seed` ran at this value.
+    fn index_of(&self, seed: u64) -> Option<usize> {
+        self.seeds.iter().position(|s| *s == seed)
+    }
+
     fn peak_of(&self, seed: u64) -> Option<f64> {
-        self.seeds
-            .iter()
-            .position(|s| *s == seed)
-            .map(|k| self.peaks[k])
+        self.index_of(seed).map(|k| self.peaks[k])
     }
 }
 
@@ -439,9 +441,12 @@ fn sample_var(x: &[f64]) -> f64 {
 
 /// The sweep's values `from` and `to`, if it has both.
 fn values_at(s: &Sweep, from: f64, to: f64) -> Option<(&Value, &Value)> {
-    let a = s.values.iter().find(|v| close(v.value, from))?;
-    let b = s.values.iter().find(|v| close(v.value, to))?;
-    Some((a, b))
+    Some((value_at(s, from)?, value_at(s, to)?))
+}
+
+/// The sweep's value `v`, if it has it.
+fn value_at(s: &Sweep, v: f64) -> Option<&Value> {
+    s.values.iter().find(|w| close(w.value, v))
 }
 
 /// The peaks of the seeds run at both values, in `a`'s order: (at `a`, at `b`).
@@ -821,7 +826,7 @@ pub fn anisotropy(sweeps: &[Sweep]) -> Option<Decomposition> {
             .iter()
             .enumerate()
             .filter_map(|(k, seed)| {
-                let j = laminated.seeds.iter().position(|s| s == seed)?;
+                let j = laminated.index_of(*seed)?;
                 (laminated.particles[j] == iso.particles[k])
                     .then_some((iso.peaks[k], laminated.peaks[j]))
             })
@@ -836,17 +841,14 @@ pub fn anisotropy(sweeps: &[Sweep]) -> Option<Decomposition> {
             n: x.len(),
         })
     };
-    fn at(s: &Sweep, v: f64) -> Option<&Value> {
-        s.values.iter().find(|w| close(w.value, v))
-    }
     let mut sizes: Vec<AnisotropyAt> = iso
         .values
         .iter()
         .filter_map(|v| {
             Some(AnisotropyAt {
                 rmin_mm: v.value,
-                parallel: share(v, at(par, v.value)?)?,
-                perpendicular: share(v, at(perp, v.value)?)?,
+                parallel: share(v, value_at(par, v.value)?)?,
+                perpendicular: share(v, value_at(perp, v.value)?)?,
             })
         })
         .collect();
