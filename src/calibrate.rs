@@ -27,7 +27,7 @@
 //!    best point (held for that Jacobian if both of its points failed); only a failed start
 //!    point stops the search.
 //! 4. Optionally, and not validated yet (`calibration.coarse_scale`; off in the shipped config,
-//!    README), steps 1-3 run first on specimens
+//!    docs/NOTEBOOK.md), steps 1-3 run first on specimens
 //!    scaled down in size, an eighth of the cost at half size, against the same moduli and
 //!    UCS and size-scaled point-load forces; then 1-3 again at full size from where that
 //!    ended, starting from the coarse Jacobian and refreshing it on the coarse specimens
@@ -82,12 +82,12 @@ pub enum Knob {
     /// cohesion to the tensile strength removes a direction the lab targets barely read
     /// while the cohesion is far above what the joints see: left free, the session-21 search
     /// put it at 100 times the tensile strength, where no compressed joint under a
-    /// point-load tip can break in shear (README, "The joint cohesion and the point-load
+    /// point-load tip can break in shear (docs/NOTEBOOK.md, "The joint cohesion and the point-load
     /// tail").
     JointStrength,
     /// The effective spacing of the smooth-joint planes (`lamination.spacing_mm`): a length,
     /// neither a stiffness nor a strength, so the similarity steps leave it alone. The UCS
-    /// anisotropy follows it and barely any strength (README, session 22).
+    /// anisotropy follows it and barely any strength (docs/NOTEBOOK.md, session 22).
     LaminaSpacing,
 }
 
@@ -280,7 +280,7 @@ pub struct RawCalibration {
     /// The central differences' step in log space (each knob times `exp(+-h)`). The peaks
     /// are chaotic: a mean of a few specimens carries a log standard error (about 0.06 for 3
     /// UCS specimens, 0.3 for 4 point-load blocks), which a difference reads as a slope error
-    /// of about that times sqrt(2) / (2 h). At 0.15 the point-load rows are noise (README:
+    /// of about that times sqrt(2) / (2 h). At 0.15 the point-load rows are noise (docs/NOTEBOOK.md:
     /// "The UCS and the point-load force have separate knobs").
     #[serde(default = "default_difference_step")]
     pub difference_step: f64,
@@ -725,7 +725,7 @@ impl Problem {
     /// coarse specimens and 2.62 at full size. The ratios are not constant, though: mapped at
     /// the shipped point (UCS 1.36 / 1.26, point load 1.19 / 1.99), the next coarse optimum
     /// had 1.40 / 1.68 and 1.93 / 3.52, and scored 0.62 coarse against 2.29 at full size
-    /// (README, session 18); the mapping is measured once, at the start. `None` when a ratio
+    /// (docs/NOTEBOOK.md, session 18); the mapping is measured once, at the start. `None` when a ratio
     /// of a fitted target is not finite and positive (a failed simulation).
     pub fn mapped(&self, s: f64, coarse: &[f64; 6], full: &[f64; 6]) -> Option<Problem> {
         let mut p = self.scaled(s);
@@ -800,7 +800,7 @@ impl Problem {
     /// joint contact is as stiff as the matrix contact it replaces and adds no compliance;
     /// above it the laminae would be stiffer than the rock, which no weak plane is, and the
     /// stable timestep shrinks (session 13's unbounded search drove the joints to 33 times the
-    /// matrix and cut the timestep 3.1 times: README).
+    /// matrix and cut the timestep 3.1 times: docs/NOTEBOOK.md).
     pub fn joint_kn_max(&self, emod_gpa: f64) -> f64 {
         let s = &self.base.specimen;
         let pair_m = s.rmin_mm * 1e-3 * (1.0 + s.radius_ratio);

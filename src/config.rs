@@ -79,7 +79,7 @@ pub struct RawSpecimen {
     pub pl_height_mm: f64,
     /// Smallest disc radius of the point-load blocks (omit: `rmin_mm`, the UCS specimens'). The
     /// block is loaded through two 5 mm tips, each seated on one or two discs at 0.7 mm; its
-    /// failure force converges at finer discs than the UCS does (README, resolution).
+    /// failure force converges at finer discs than the UCS does (docs/NOTEBOOK.md, resolution).
     #[serde(default)]
     pub pl_rmin_mm: Option<f64>,
     /// Folder for cached packings, relative to the config file.

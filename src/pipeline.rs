@@ -162,7 +162,7 @@ fn twin_file(dir: &std::path::Path, job: &TwinJob) -> PathBuf {
 /// under which its peak scales by `s` in exact arithmetic (`calibrate::scale_stresses`). A strength scale
 /// alone cannot fit every point-load specimen: at strengths scaled down several times the
 /// broken block still carries load by contact stiffness and friction, and the peak stops
-/// following the strengths (the README's specimen-fit section).
+/// following the strengths (the notebook's specimen-fit section).
 pub fn adjust(raw: &mut crate::config::RawConfig, test: TestKind, s: f64) {
     match test {
         TestKind::Ucs => crate::calibrate::scale_strengths(raw, s),
@@ -844,7 +844,7 @@ pub fn discrepancy(
          specimen and a timestep {} times the stable limit (2 / the highest natural \
          frequency, at every neighbour-list rebuild). The platens have friction \
          (0.3): with frictionless platens split laminae slid apart undamped and the parallel \
-         UCS fell 8.5% per halving of the speed (README). The convergence studies shipped in \
+         UCS fell 8.5% per halving of the speed (docs/NOTEBOOK.md). The convergence studies shipped in \
          {} follow; the simulated values carry their numerical uncertainty on top of the \
          seed scatter.",
         loading(study.ucs.equilibrium_ratio.is_some(), study.ucs.pause),
@@ -1258,12 +1258,12 @@ fn calibration_limits(
                      matrix cohesion alike and the joints barely enter either, so no strength \
                      moves the ratio by more than 7% per factor e (measured at the session-21 \
                      calibration's difference points). The lamina spacing, which this \
-                     calibration did not move, does (README: \"Why no strength reaches the \
+                     calibration did not move, does (docs/NOTEBOOK.md: \"Why no strength reaches the \
                      UCS anisotropy\")."
                 }
                 (true, true) => {
                     " This calibration moved the lamina spacing, the knob the ratio follows \
-                     (README: \"Why no strength reaches the UCS anisotropy\"), and still \
+                     (docs/NOTEBOOK.md: \"Why no strength reaches the UCS anisotropy\"), and still \
                      missed it."
                 }
             }
@@ -1277,7 +1277,7 @@ fn calibration_limits(
                  (the lab UCS is about {:.0} times the Is50 of a 50 mm block failing at the lab force, \
                  where rocks usually show 15-25). The model is not bound to one ratio: its \
                  UCS follows the matrix cohesion and its point-load force the matrix tensile \
-                 strength, nearly independently (measured on the session-5 set, README: \
+                 strength, nearly independently (measured on the session-5 set, docs/NOTEBOOK.md: \
                  \"The UCS and the point-load force have separate knobs\", and at the \
                  session-21 calibration's difference points). This set's ratio \
                  is {:.2} times the lab's.",
@@ -1410,7 +1410,7 @@ fn plane_placement(l: &crate::specimen::Lamination) -> String {
         format!(
             "The planes lie at the same position in every specimen ({:.2} mm along their \
              normal from its corner): in the point load the nearest plane is then as far \
-             from the loading axis in every block, which biases the parallel force (README, \
+             from the loading axis in every block, which biases the parallel force (docs/NOTEBOOK.md, \
              lamination position).",
             l.offset * 1e3
         )
@@ -1418,7 +1418,7 @@ fn plane_placement(l: &crate::specimen::Lamination) -> String {
 }
 
 /// How many mean disc diameters a lamina is thick; below about 4 a lamina is a column of one or
-/// two discs and the parallel strength depends on the resolution (see the README's resolution
+/// two discs and the parallel strength depends on the resolution (see the notebook's resolution
 /// study, where the parallel UCS roughly doubles with each doubling of the disc count).
 pub fn lamina_thickness_in_discs(study: &Study) -> Option<f64> {
     let lam = study.lamination.as_ref()?;
@@ -1505,8 +1505,8 @@ fn redraw_statements(
             )
         } else {
             format!(
-                "at the {:.0}th percentile of the redraws: a typical draw",
-                100.0 * r.realized_rank
+                "at the {} percentile of the redraws: a typical draw",
+                crate::report::format::ordinal((100.0 * r.realized_rank).round() as u64)
             )
         };
         out.push(format!(
@@ -1540,7 +1540,7 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
             "Resolution: a lamina ({spacing_mm:.1} mm) is {k:.1} mean disc diameters thick \
              (smallest radius {rmin_mm:.2} mm), so between two smooth-joint planes stand columns \
              one or two discs wide. The parallel strength is then a property of the \
-             discretisation as much as of the rock: in the resolution study (README) the mean \
+             discretisation as much as of the rock: in the resolution study (docs/NOTEBOOK.md) the mean \
              parallel UCS of four specimens roughly doubles with each doubling of the disc \
              count, and every calibrated micro-parameter holds for this resolution only. \
              Resolving the laminae (4 or more discs across) needs discs about {:.1} times \
@@ -1553,12 +1553,12 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
             "Resolution: a lamina ({spacing_mm:.1} mm, an effective weak-plane spacing; the thin \
              sections show 2-3 mm laminae) is {k:.1} mean disc diameters thick (smallest radius \
              {rmin_mm:.2} mm). Below about 4 the parallel strength is a property of the \
-             discretisation (README: with 1.3 discs across it roughly doubled per doubling of \
+             discretisation (docs/NOTEBOOK.md: with 1.3 discs across it roughly doubled per doubling of \
              the disc count). Above it the dependence is smaller, not gone: loaded along the \
              planes the specimen splits into columns and every column loses a band about two \
              disc diameters wide, so the parallel UCS is a share of the matrix's that rises \
              with finer discs (the decomposition of the anisotropy above, where the studies \
-             hold it; README, resolution). What the shipped configuration's disc size does to \
+             hold it; docs/NOTEBOOK.md, resolution). What the shipped configuration's disc size does to \
              both orientations is measured in the convergence studies above."
         )
     }]
@@ -1573,7 +1573,7 @@ fn lamina_resolution(study: &Study) -> Vec<String> {
                 format!(
                     ": at {rmin_mm:.2} mm a {tip_mm:.0} mm tip seats on one or two discs, and \
                      blocks crushed under a tip fail at several times the median force \
-                     (README, resolution)"
+                     (docs/NOTEBOOK.md, resolution)"
                 ),
             )
         } else {

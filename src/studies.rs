@@ -939,7 +939,7 @@ fn anisotropy_statement(study: &Study, d: Decomposition) -> String {
         changes.concat(),
         if moved {
             " A share that moves with the disc size is anisotropy the discretization makes, \
-             not the laminae's material (README, resolution)."
+             not the laminae's material (docs/NOTEBOOK.md, resolution)."
         } else {
             ""
         },

@@ -540,7 +540,7 @@ impl World {
     /// On an x86-64 CPU with AVX2 a serial step is compiled for it (unless `portable` is set):
     /// the same operations in the same order, each rounded as IEEE 754 prescribes whatever the
     /// encoding (no fused multiply-adds: Rust never contracts), so the bits are those of the
-    /// baseline build, and a real test runs about 10% faster (8-17% in the README's A/B runs,
+    /// baseline build, and a real test runs about 10% faster (8-17% in the notebook's A/B runs,
     /// "Benchmark"). A parallel step runs its contacts in rayon's workers, compiled for the
     /// baseline.
     pub fn step(&mut self) -> Result<(), SimError> {

@@ -38,7 +38,7 @@ pub(crate) struct Drive {
 
 /// Crack-paced loading. Continuous loading is not quasi-static once bonds break: the walls
 /// keep closing while the load a broken bond shed finds its new path through the damped
-/// packing, so a crack runs at a higher load the faster the walls move (README, rate
+/// packing, so a crack runs at a higher load the faster the walls move (docs/NOTEBOOK.md, rate
 /// studies). A paused test lets every burst of breaks run to its end at a fixed closure, the
 /// limit of loading infinitely slowly through the cracking, while it loads at full speed
 /// where nothing breaks (the elastic response, which is rate-independent at the shipped

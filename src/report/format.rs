@@ -29,6 +29,18 @@ pub fn thousands(n: usize) -> String {
     out
 }
 
+/// `n` as an English ordinal: 1st, 2nd, 3rd, 4th, 11th-13th, 21st, 23rd, 111th.
+pub fn ordinal(n: u64) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
 /// `x` with `decimals` decimals; `-0.00` is shown as `0.00`.
 pub fn fixed(x: f64, decimals: usize) -> String {
     if !x.is_finite() {
@@ -162,6 +174,21 @@ mod tests {
         assert_eq!(signed(0.0, 2), "0.00");
         assert_eq!(percent(-0.1, 1), "\u{2212}10.0\u{202f}%");
         assert_eq!(fixed(f64::NAN, 2), "n/a");
+    }
+
+    #[test]
+    fn ordinals() {
+        let got: Vec<String> = [
+            1, 2, 3, 4, 11, 12, 13, 21, 22, 23, 28, 78, 101, 111, 112, 113,
+        ]
+        .into_iter()
+        .map(ordinal)
+        .collect();
+        let want = [
+            "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "23rd", "28th",
+            "78th", "101st", "111th", "112th", "113th",
+        ];
+        assert_eq!(got, want);
     }
 
     #[test]
