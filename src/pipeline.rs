@@ -1506,7 +1506,7 @@ fn redraw_statements(
         } else {
             format!(
                 "at the {} percentile of the redraws: a typical draw",
-                crate::report::format::ordinal((100.0 * r.realized_rank).round() as u64)
+                crate::report::format::ordinal((100.0 * r.realized_rank).round() as usize)
             )
         };
         out.push(format!(

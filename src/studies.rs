@@ -675,18 +675,6 @@ pub fn median_change(s: &Sweep, from: f64, to: f64) -> Option<MedianChange> {
     })
 }
 
-/// 1st, 2nd, 3rd, 4th, ..., 11th, 12th, 13th, ..., 21st.
-fn ordinal(k: usize) -> String {
-    let suffix = match (k % 10, k % 100) {
-        (_, 11..=13) => "th",
-        (1, _) => "st",
-        (2, _) => "nd",
-        (3, _) => "rd",
-        _ => "th",
-    };
-    format!("{k}{suffix}")
-}
-
 /// The sentence on the median specimen's change against its criterion.
 fn judged_median(m: &MedianChange, tolerance: f64) -> String {
     let (lo, hi) = m.interval;
@@ -706,7 +694,7 @@ fn judged_median(m: &MedianChange, tolerance: f64) -> String {
         100.0 * m.coverage,
         pct(lo),
         pct(hi),
-        ordinal(m.k),
+        crate::report::format::ordinal(m.k),
         m.n
     )
 }
@@ -1423,10 +1411,6 @@ mod tests {
         );
         assert_eq!(sign_test_order(6), Some((1, 1.0 - 2.0 / 64.0)));
         assert_eq!(sign_test_order(5), None);
-        assert_eq!(
-            [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(ordinal),
-            ["1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st"]
-        );
     }
 
     /// Three of sixteen blocks switch failure mode between the speeds (three, two and a half

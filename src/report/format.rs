@@ -30,7 +30,7 @@ pub fn thousands(n: usize) -> String {
 }
 
 /// `n` as an English ordinal: 1st, 2nd, 3rd, 4th, 11th-13th, 21st, 23rd, 111th.
-pub fn ordinal(n: u64) -> String {
+pub fn ordinal(n: usize) -> String {
     let suffix = match (n % 10, n % 100) {
         (_, 11..=13) => "th",
         (1, _) => "st",
