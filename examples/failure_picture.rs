@@ -58,6 +58,7 @@ fn main() -> anyhow::Result<()> {
             alternate: Some(MatrixModel::FlatJoint(stronger)),
             lamination: Some(lamination),
             gap_ratio: g.bond_gap_ratio,
+            fabric: [1.0, 1.0],
         },
     );
     eprintln!("{} discs, {bonds:?}", report.particles);

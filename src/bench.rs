@@ -111,6 +111,7 @@ pub fn run(
                 alternate: None,
                 lamination: None,
                 gap_ratio: g.bond_gap_ratio,
+                fabric: [1.0, 1.0],
             },
         );
         // Relax after vessel removal, as a test specimen is (specimen::build does the same).

@@ -1944,25 +1944,36 @@ impl CalibratedFile {
     /// The file's strengths were fitted at the disc size its `[matrix]` states them at
     /// (`strength_rmin_mm`, or none: as stated at every size). A config that states another
     /// is refused: the file would otherwise override it without a word, and its point-load
-    /// blocks (at their own disc size) would run strengths the calibration never saw.
+    /// blocks (at their own disc size) would run strengths the calibration never saw. So is a
+    /// config whose matrix states another strength fabric (`across_strength_ratio`).
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
-        let (config, file) = (
-            study.raw.matrix.strength_rmin_mm,
-            self.matrix.strength_rmin_mm,
-        );
-        if config != file {
-            let mm = |v: Option<f64>| match v {
-                Some(r) => format!("strength_rmin_mm = {r}"),
-                None => "no strength_rmin_mm".to_string(),
-            };
-            bail!(
-                "{}'s [matrix] states {}, the calibrated parameters in {} were fitted with {}: \
-                 state the same in both, or recalibrate",
-                study.config_path.display(),
-                mm(config),
-                CalibratedFile::path_for(study).display(),
-                mm(file)
-            );
+        let (config, file) = (&study.raw.matrix, &self.matrix);
+        for (name, config, file) in [
+            (
+                "strength_rmin_mm",
+                config.strength_rmin_mm,
+                file.strength_rmin_mm,
+            ),
+            (
+                "across_strength_ratio",
+                config.across_strength_ratio,
+                file.across_strength_ratio,
+            ),
+        ] {
+            if config != file {
+                let said = |v: Option<f64>| match v {
+                    Some(r) => format!("{name} = {r}"),
+                    None => format!("no {name}"),
+                };
+                bail!(
+                    "{}'s [matrix] states {}, the calibrated parameters in {} were fitted with \
+                     {}: state the same in both, or recalibrate",
+                    study.config_path.display(),
+                    said(config),
+                    CalibratedFile::path_for(study).display(),
+                    said(file)
+                );
+            }
         }
         let mut raw = study.raw.clone();
         raw.matrix = self.matrix.clone();
@@ -2152,6 +2163,24 @@ mod tests {
                 }
             }
         }
+        file.matrix.strength_rmin_mm = None;
+        for (stated, other) in [(Some(0.5), None), (None, Some(0.5)), (Some(0.5), Some(0.6))] {
+            let mut raw = shipped.raw.clone();
+            raw.matrix.across_strength_ratio = stated;
+            let study = Study::from_raw(raw, &shipped.config_path, "s".into()).unwrap();
+            file.matrix.across_strength_ratio = other;
+            let e = format!(
+                "{:#}",
+                file.apply(&study, &sha).expect_err("another fabric")
+            );
+            assert!(e.contains("across_strength_ratio"), "{e}");
+        }
+        file.matrix.across_strength_ratio = Some(0.5);
+        let mut raw = shipped.raw.clone();
+        raw.matrix.across_strength_ratio = Some(0.5);
+        let study = Study::from_raw(raw, &shipped.config_path, "s".into()).unwrap();
+        assert_eq!(file.apply(&study, &sha).unwrap().fabric[0], 0.5);
+        file.matrix.across_strength_ratio = None;
         // A warm start takes the file's knobs and keeps the config's stated size, from a file
         // fitted without one too (a refit after the config states one).
         let (_, mut problem) = problem();

@@ -120,6 +120,14 @@ pub struct RawMatrix {
     /// convention): the strengths as stated at every disc size.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub strength_rmin_mm: Option<f64>,
+    /// The matrix's strength fabric: the tensile strength and cohesion of a bond whose normal
+    /// lies across the laminae (the bonds a parting along a lamina opens) over those of a bond
+    /// along them. A bond whose normal makes the angle theta with the laminae's normal gets
+    /// `1 - (1 - ratio) cos^2 theta` times the stated strengths
+    /// ([`crate::specimen::lamination::fabric_factor`]). The fabric is the lamination's: with
+    /// the lamination off the matrix is isotropic. Unset (the default): isotropic strengths.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub across_strength_ratio: Option<f64>,
 }
 
 fn one() -> f64 {
@@ -306,6 +314,9 @@ pub struct Study {
     /// The smallest radius (m) the matrix strengths are stated at, and the alternate matrix's
     /// (`strength_rmin_mm`; [`Study::matrices_at`]).
     pub strength_rmin: [Option<f64>; 2],
+    /// The across-laminae strength ratio of the matrix and of the alternate matrix
+    /// (`across_strength_ratio`; 1 where unset, and wherever the lamination is off).
+    pub fabric: [f64; 2],
     /// Lamination without its angle (set per test orientation); None when disabled.
     pub lamination: Option<Lamination>,
     pub ucs: UcsParams,
@@ -381,6 +392,8 @@ impl Study {
         // Validated with the rest of each matrix (`matrix_model`).
         let strength_rmin = [Some(&raw.matrix), raw.alternate_matrix.as_ref()]
             .map(|m| m.and_then(|m| m.strength_rmin_mm).map(|mm| mm * 1e-3));
+        let fabric = [Some(&raw.matrix), raw.alternate_matrix.as_ref()]
+            .map(|m| m.and_then(|m| m.across_strength_ratio).unwrap_or(1.0));
         let l = &raw.lamination;
         let lamination = if l.enabled {
             positive("lamination.spacing_mm", l.spacing_mm)?;
@@ -467,6 +480,7 @@ impl Study {
             matrix,
             alternate,
             strength_rmin,
+            fabric,
             lamination,
             ucs: UcsParams {
                 platen_speed: u.platen_speed_m_s,
@@ -577,7 +591,10 @@ fn matrix_model(
     ]
     .into_iter()
     .chain(m.strength_rmin_mm.map(|r| ("strength_rmin_mm", r)))
-    {
+    .chain(
+        m.across_strength_ratio
+            .map(|r| ("across_strength_ratio", r)),
+    ) {
         if !(v > 0.0 && v.is_finite()) {
             return Err(bad(
                 &f(name),
@@ -972,6 +989,39 @@ mod tests {
                     assert_eq!(field, "matrix.strength_rmin_mm")
                 }
                 other => panic!("strength_rmin_mm = {bad}: {other:?}"),
+            }
+        }
+    }
+
+    /// `across_strength_ratio` is read per matrix (1 where unset); unset, the model hash is
+    /// the one before the field existed; set, it names another model; a bad value is named by
+    /// its field.
+    #[test]
+    fn the_strength_fabric_is_read_per_matrix_and_validated() {
+        let s = shipped();
+        assert_eq!(s.fabric, [1.0, 1.0]);
+        let json = serde_json::to_string(&s.raw.matrix).unwrap();
+        assert!(!json.contains("across_strength_ratio"), "{json}");
+        let with = |v: f64, alternate: Option<f64>| {
+            let mut raw = s.raw.clone();
+            raw.matrix.across_strength_ratio = Some(v);
+            if let Some(a) = alternate {
+                let mut alt = raw.matrix.clone();
+                alt.across_strength_ratio = Some(a);
+                raw.alternate_matrix = Some(alt);
+            }
+            Study::from_raw(raw, &s.config_path, String::new())
+        };
+        let f = with(0.5, Some(0.8)).unwrap();
+        assert_eq!(f.fabric, [0.5, 0.8]);
+        assert_ne!(f.model_sha256, s.model_sha256);
+        assert_eq!(with(0.5, None).unwrap().fabric, [0.5, 1.0]);
+        for bad in [0.0, -0.5, f64::NAN, f64::INFINITY] {
+            match with(bad, None) {
+                Err(ConfigError::Invalid { field, .. }) => {
+                    assert_eq!(field, "matrix.across_strength_ratio")
+                }
+                other => panic!("across_strength_ratio = {bad}: {other:?}"),
             }
         }
     }

@@ -140,6 +140,7 @@ pub fn build(
         alternate,
         lamination,
         gap_ratio: study.bond_gap_ratio,
+        fabric: study.fabric,
     };
     let bonds = bond(&mut w, &spec);
     settle(&mut w, 1e-3, 5000)?;

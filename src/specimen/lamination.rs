@@ -114,6 +114,29 @@ pub struct BondSpec {
     pub lamination: Option<Lamination>,
     /// Pairs closer than `gap_ratio * mean radius` (gap) are bonded.
     pub gap_ratio: f64,
+    /// The strength fabric of `matrix` and of `alternate`: the across-laminae strength ratio
+    /// of [`fabric_factor`] (1 = isotropic). Without a lamination the matrix is isotropic.
+    pub fabric: [f64; 2],
+}
+
+/// The factor on a matrix bond's tensile strength and cohesion under a strength fabric:
+/// `1 - (1 - ratio) cos^2 theta`, where theta is the angle between the bond's normal (the
+/// branch vector) and the laminae's normal, taken to the nearest whole degree. So `ratio`
+/// across the laminae (theta = 0: the bonds a parting along a lamina opens), 1 along them,
+/// and at most 91 strength classes per matrix material. Exactly 1 when `ratio` is 1.
+///
+/// A transversely isotropic strength in every bond, where the smooth joints put the weakness
+/// in a few planes: its share of a specimen's strength does not depend on how many discs lie
+/// between the planes.
+pub fn fabric_factor(ratio: f64, branch: [f64; 2], plane_normal: [f64; 2]) -> f64 {
+    if ratio == 1.0 {
+        return 1.0;
+    }
+    let len = branch[0].hypot(branch[1]);
+    let c = ((branch[0] * plane_normal[0] + branch[1] * plane_normal[1]) / len).abs();
+    let theta = c.min(1.0).acos().to_degrees().round().to_radians();
+    let c2 = theta.cos().powi(2);
+    1.0 - (1.0 - ratio) * c2
 }
 
 /// Contact tags: which material a contact belongs to.
@@ -165,22 +188,24 @@ pub fn bond(w: &mut World, spec: &BondSpec) -> BondReport {
             (Law::SmoothJoint(sj), tag::JOINT)
         } else {
             let odd = planes.is_some_and(|pl| pl.layer(pi[0], pi[1]).rem_euclid(2) == 1);
-            match (odd, spec.alternate) {
+            let (material, ratio, tag) = match (odd, spec.alternate) {
                 (true, Some(alt)) => {
                     report.alternate_bonds += 1;
-                    (
-                        alt.install(m, ri, rj, t, overlap, theta_rel),
-                        tag::MATRIX_ALT,
-                    )
+                    (alt, spec.fabric[1], tag::MATRIX_ALT)
                 }
                 _ => {
                     report.matrix_bonds += 1;
-                    (
-                        spec.matrix.install(m, ri, rj, t, overlap, theta_rel),
-                        tag::MATRIX,
-                    )
+                    (spec.matrix, spec.fabric[0], tag::MATRIX)
                 }
-            }
+            };
+            let material = match planes {
+                Some(pl) if ratio != 1.0 => {
+                    let branch = [pj[0] - pi[0], pj[1] - pi[1]];
+                    material.with_strengths_scaled(fabric_factor(ratio, branch, [pl.nx, pl.ny]))
+                }
+                _ => material,
+            };
+            (material.install(m, ri, rj, t, overlap, theta_rel), tag)
         };
         updates.push((k, law, tag));
     }

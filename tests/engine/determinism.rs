@@ -108,6 +108,7 @@ fn laminated_scene() -> World {
             joint,
         }),
         gap_ratio: 0.01,
+        fabric: [1.0, 1.0],
     };
     let report = lamination::bond(&mut w, &spec);
     assert!(

@@ -314,6 +314,7 @@ fn pl_force(s: &Study, seed: u64, turned: bool, laminated: bool, angle: f64) -> 
             alternate: None,
             lamination,
             gap_ratio: s.bond_gap_ratio,
+            fabric: s.fabric,
         },
     );
     shale_dem::specimen::genesis::settle(&mut w, 1e-3, 5000).unwrap();
@@ -804,6 +805,69 @@ fn a_specimen_is_bonded_with_the_matrix_strengths_of_its_disc_size() {
             assert_eq!(f.params.emod, stated.emod);
         }
         for j in &m.smooth_joint {
+            assert_eq!(
+                (j.params.tensile, j.params.cohesion),
+                (joints.tensile, joints.cohesion)
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&s.cache_dir);
+}
+
+/// A strength fabric (`matrix.across_strength_ratio = r`) gives every flat joint
+/// `1 - (1 - r) cos^2 theta` times the stated tensile strength and cohesion, theta between its
+/// branch vector and the laminae's normal (checked here from the geometry: the traces at 90 -
+/// angle degrees from the x axis, as `assert_joints_cross` does). The code takes theta to the
+/// nearest degree and the specimen settles after bonding, so the factor is checked within
+/// (1 - r) x 2 degrees (in radians: |d cos^2 / d theta| <= 1). Bonds across the laminae get
+/// about r, along them about 1; the moduli and the smooth joints are untouched, and without
+/// the lamination the matrix is isotropic.
+#[test]
+fn a_strength_fabric_weakens_the_bonds_across_the_laminae_by_their_angle() {
+    let s = study("fabric");
+    let r = 0.4;
+    let st = edited(&s, |raw| raw.matrix.across_strength_ratio = Some(r));
+    let shale_dem::specimen::MatrixModel::FlatJoint(stated) = st.matrix else {
+        panic!("the shipped matrix is a flat joint")
+    };
+    let joints = st.lamination.unwrap().joint;
+    for (angle, laminated) in [(90.0, true), (0.0, true), (30.0, true), (90.0, false)] {
+        let (w, _) = build(&st, [0.015, 0.03], angle, laminated, 1, false).unwrap();
+        let trace = (90.0f64 - angle).to_radians();
+        let n = [-trace.sin(), trace.cos()];
+        let (mut lo, mut hi, mut count) = (f64::INFINITY, 0.0f64, 0);
+        for c in &w.contacts {
+            let Law::FlatJoint(fj) = c.law else { continue };
+            let f = w.materials.flat_joint[fj.material as usize].params;
+            let factor = f.tensile / stated.tensile;
+            assert!((f.cohesion / stated.cohesion - factor).abs() < 1e-12);
+            assert_eq!(f.emod, stated.emod);
+            let p = &w.particles;
+            let (i, j) = (c.i as usize, c.j as usize);
+            let b = [p.x[j] - p.x[i], p.y[j] - p.y[i]];
+            let cos = (b[0] * n[0] + b[1] * n[1]) / b[0].hypot(b[1]);
+            let want = if laminated {
+                1.0 - (1.0 - r) * cos * cos
+            } else {
+                1.0
+            };
+            let tol = (1.0 - r) * 2f64.to_radians() + 1e-12;
+            assert!(
+                (factor - want).abs() <= tol,
+                "angle {angle}: factor {factor}, want {want} (cos {cos})"
+            );
+            (lo, hi, count) = (lo.min(factor), hi.max(factor), count + 1);
+        }
+        assert!(count > 100, "{count} flat joints");
+        if laminated {
+            assert!(
+                lo < r + 0.02 && hi > 0.98,
+                "angle {angle}: factors {lo} to {hi}"
+            );
+        } else {
+            assert_eq!((lo, hi), (1.0, 1.0));
+        }
+        for j in &w.materials.smooth_joint {
             assert_eq!(
                 (j.params.tensile, j.params.cohesion),
                 (joints.tensile, joints.cohesion)
