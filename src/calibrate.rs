@@ -89,6 +89,11 @@ pub enum Knob {
     /// neither a stiffness nor a strength, so the similarity steps leave it alone. The UCS
     /// anisotropy follows it and barely any strength (docs/NOTEBOOK.md, session 22).
     LaminaSpacing,
+    /// The matrix's strength fabric (`matrix.across_strength_ratio`, 1 where unset): the bond
+    /// strengths across the laminae over those along them. A ratio, so the similarity steps
+    /// leave it alone; it reads the UCS anisotropy at every disc size, where the joints'
+    /// strengths barely do (docs/NOTEBOOK.md, session 42).
+    Fabric,
 }
 
 impl Knob {
@@ -103,6 +108,7 @@ impl Knob {
             Knob::JointCohesion => "lamination.cohesion_mpa",
             Knob::JointStrength => "lamination.tensile_mpa (cohesion tied)",
             Knob::LaminaSpacing => "lamination.spacing_mm",
+            Knob::Fabric => "matrix.across_strength_ratio",
         }
     }
 
@@ -111,6 +117,7 @@ impl Knob {
             Knob::MatrixEmod => "GPa",
             Knob::JointKn | Knob::JointKs => "GPa/m",
             Knob::LaminaSpacing => "mm",
+            Knob::Fabric => "",
             _ => "MPa",
         }
     }
@@ -125,7 +132,7 @@ impl Knob {
     /// size).
     fn similarity_log_step(self, re: f64, rp: f64) -> f64 {
         match self {
-            Knob::LaminaSpacing => 0.0,
+            Knob::LaminaSpacing | Knob::Fabric => 0.0,
             k if k.is_stiffness() => -re,
             _ => -rp,
         }
@@ -142,6 +149,7 @@ impl Knob {
             Knob::JointCohesion => raw.lamination.cohesion_mpa,
             Knob::JointStrength => raw.lamination.tensile_mpa,
             Knob::LaminaSpacing => raw.lamination.spacing_mm,
+            Knob::Fabric => raw.matrix.across_strength_ratio.unwrap_or(1.0),
         }
     }
 
@@ -162,6 +170,7 @@ impl Knob {
                 set_keeping_ratio(&mut l.tensile_mpa, &mut l.cohesion_mpa, v);
             }
             Knob::LaminaSpacing => raw.lamination.spacing_mm = v,
+            Knob::Fabric => raw.matrix.across_strength_ratio = Some(v),
         }
     }
 }
@@ -2898,6 +2907,26 @@ mod tests {
             without.base.lamination.spacing_mm,
             study.raw.lamination.spacing_mm
         );
+    }
+
+    #[test]
+    fn the_strength_fabric_is_a_knob_that_starts_isotropic_and_similarity_steps_leave_alone() {
+        let c: RawCalibration = toml::from_str("knobs = [\"matrix_tensile\", \"fabric\"]").unwrap();
+        assert_eq!(c.knobs(), vec![Knob::MatrixTensile, Knob::Fabric]);
+        let k = Knob::Fabric;
+        assert_eq!(k.name(), "matrix.across_strength_ratio");
+        let mut raw = shipped_study().raw;
+        assert_eq!((raw.matrix.across_strength_ratio, k.get(&raw)), (None, 1.0));
+        k.set(&mut raw, 0.6);
+        assert_eq!(
+            (raw.matrix.across_strength_ratio, k.get(&raw)),
+            (Some(0.6), 0.6)
+        );
+        assert_eq!(k.similarity_log_step(0.2, -0.1), 0.0);
+        // A warm start from a file without a fabric starts it isotropic.
+        let (file, _) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
+        let (_, _, with) = warm_started(vec![Knob::MatrixTensile, Knob::Fabric], &file);
+        assert_eq!(with.base.matrix.across_strength_ratio, Some(1.0));
     }
 
     #[test]

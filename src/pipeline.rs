@@ -563,6 +563,15 @@ pub fn micro_parameters(study: &Study) -> Vec<crate::report::model::MicroParamet
             None,
         );
     }
+    if study.lamination.is_some() && study.fabric[0] != 1.0 {
+        add(
+            group,
+            "strength fabric: bond strengths across the laminae over along them",
+            study.fabric[0],
+            "",
+            None,
+        );
+    }
     if let Some(l) = &study.lamination {
         let ps = paper_smooth_joint();
         let g = "smooth joint (laminae)";
