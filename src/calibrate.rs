@@ -1954,21 +1954,33 @@ impl CalibratedFile {
     /// (`strength_rmin_mm`, or none: as stated at every size). A config that states another
     /// is refused: the file would otherwise override it without a word, and its point-load
     /// blocks (at their own disc size) would run strengths the calibration never saw. So is a
-    /// config whose matrix states another strength fabric (`across_strength_ratio`).
+    /// config whose matrix states another strength fabric (`across_strength_ratio`), unless
+    /// the file fitted it (the `fabric` knob, named in its record): then the file's applies, as
+    /// every fitted knob's does.
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
         let (config, file) = (&study.raw.matrix, &self.matrix);
-        for (name, config, file) in [
-            (
-                "strength_rmin_mm",
-                config.strength_rmin_mm,
-                file.strength_rmin_mm,
-            ),
-            (
+        let fitted_fabric = self
+            .record
+            .parameters
+            .iter()
+            .any(|p| p.name == Knob::Fabric.name());
+        let fabric = if fitted_fabric {
+            None
+        } else {
+            Some((
                 "across_strength_ratio",
                 config.across_strength_ratio,
                 file.across_strength_ratio,
-            ),
-        ] {
+            ))
+        };
+        for (name, config, file) in [(
+            "strength_rmin_mm",
+            config.strength_rmin_mm,
+            file.strength_rmin_mm,
+        )]
+        .into_iter()
+        .chain(fabric)
+        {
             if config != file {
                 let said = |v: Option<f64>| match v {
                     Some(r) => format!("{name} = {r}"),
@@ -2189,6 +2201,11 @@ mod tests {
         raw.matrix.across_strength_ratio = Some(0.5);
         let study = Study::from_raw(raw, &shipped.config_path, "s".into()).unwrap();
         assert_eq!(file.apply(&study, &sha).unwrap().fabric[0], 0.5);
+        // A file that fitted the fabric applies its own over the config's, as any knob's.
+        let mut fitted = file.clone();
+        fitted.record.parameters[0].name = Knob::Fabric.name().into();
+        fitted.matrix.across_strength_ratio = Some(0.45);
+        assert_eq!(fitted.apply(&shipped, &sha).unwrap().fabric[0], 0.45);
         file.matrix.across_strength_ratio = None;
         // A warm start takes the file's knobs and keeps the config's stated size, from a file
         // fitted without one too (a refit after the config states one).

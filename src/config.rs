@@ -315,7 +315,8 @@ pub struct Study {
     /// (`strength_rmin_mm`; [`Study::matrices_at`]).
     pub strength_rmin: [Option<f64>; 2],
     /// The across-laminae strength ratio of the matrix and of the alternate matrix
-    /// (`across_strength_ratio`; 1 where unset, and wherever the lamination is off).
+    /// (`across_strength_ratio`; 1 where unset). The bonding applies it only with a
+    /// lamination, whose planes orient it.
     pub fabric: [f64; 2],
     /// Lamination without its angle (set per test orientation); None when disabled.
     pub lamination: Option<Lamination>,
