@@ -106,3 +106,20 @@ for name, pattern in MODELS:
         if a[0][0] and b[0][0]:
             print(f"  shares: parallel {change(a[0], b[0])}, perpendicular {change(a[1], b[1])}")
     print()
+
+# The point load of the similarity step against the shipped model's blocks (the same 16 seeds
+# per orientation, 0.005 m/s) and the lab's means (lab-data/point_load.csv).
+print("## point load, planes + fabric r = 0.4, strengths x 1.437")
+lab_pl = [(r["orientation"], float(r["force_kn"])) for r in csv.DictReader(open("lab-data/point_load.csv"))]
+means = {}
+for o in ("parallel", "perpendicular"):
+    shipped = peaks(f"studies/rate-pl-{o}.jsonl", 0.005)
+    step = peaks(f"studies/fabric-s42/pl-{o}-r0.4-similar.jsonl", 0.005)
+    lab_o = [v for k, v in lab_pl if k == o]
+    med = lambda d: sorted(d)[len(d) // 2 - 1: len(d) // 2 + 1]
+    means[o] = [sum(d) / len(d) for d in (lab_o, list(shipped.values()), list(step.values()))]
+    print(f"{o}: lab {means[o][0]:.3f} kN ({len(lab_o)}); shipped mean {means[o][1]:.3f} "
+          f"(median {sum(med(sorted(shipped.values()))) / 2:.3f}; {len(shipped)}); step mean "
+          f"{means[o][2]:.3f} (median {sum(med(sorted(step.values()))) / 2:.3f}; {len(step)})")
+print("perpendicular over parallel: lab {:.2f}, shipped {:.2f}, step {:.2f}".format(
+    *[means["perpendicular"][k] / means["parallel"][k] for k in range(3)]))
