@@ -126,8 +126,9 @@ pub struct BondSpec {
 /// and at most 91 strength classes per matrix material. Exactly 1 when `ratio` is 1.
 ///
 /// A transversely isotropic strength in every bond, where the smooth joints put the weakness
-/// in a few planes: its share of a specimen's strength does not depend on how many discs lie
-/// between the planes.
+/// in a few planes, so its share of a specimen's strength should not depend on how many discs
+/// lie between the planes (measured from 0.495 to 0.35 mm discs: docs/NOTEBOOK.md, "The
+/// strength fabric (session 42)").
 pub fn fabric_factor(ratio: f64, branch: [f64; 2], plane_normal: [f64; 2]) -> f64 {
     if ratio == 1.0 {
         return 1.0;
