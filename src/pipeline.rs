@@ -2096,6 +2096,31 @@ mod lamina_resolution_tests {
     use crate::config::Study;
     use std::path::Path;
 
+    /// The report's parameter table states a strength fabric where the laminae orient one, and
+    /// says nothing of it otherwise (unset, or with the lamination off).
+    #[test]
+    fn the_parameter_table_states_a_fabric_only_where_one_acts() {
+        let s = Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).unwrap();
+        let fabric_rows = |study: &Study| {
+            super::micro_parameters(study)
+                .into_iter()
+                .filter(|p| p.name.starts_with("strength fabric"))
+                .map(|p| p.value)
+                .collect::<Vec<_>>()
+        };
+        assert!(fabric_rows(&s).is_empty());
+        let with = Study {
+            fabric: [0.4, 1.0],
+            ..s.clone()
+        };
+        assert_eq!(fabric_rows(&with), vec![0.4]);
+        let off = Study {
+            lamination: None,
+            ..with
+        };
+        assert!(fabric_rows(&off).is_empty());
+    }
+
     /// The report says why the point-load blocks have finer discs than the UCS specimens (the
     /// shipped choice), and only states coarser ones; with one disc size it says nothing.
     #[test]
