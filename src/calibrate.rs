@@ -1959,28 +1959,24 @@ impl CalibratedFile {
     /// every fitted knob's does.
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
         let (config, file) = (&study.raw.matrix, &self.matrix);
-        let fitted_fabric = self
-            .record
-            .parameters
-            .iter()
-            .any(|p| p.name == Knob::Fabric.name());
-        let fabric = if fitted_fabric {
-            None
-        } else {
-            Some((
-                "across_strength_ratio",
-                config.across_strength_ratio,
-                file.across_strength_ratio,
-            ))
-        };
-        for (name, config, file) in [(
+        let mut agree = vec![(
             "strength_rmin_mm",
             config.strength_rmin_mm,
             file.strength_rmin_mm,
-        )]
-        .into_iter()
-        .chain(fabric)
+        )];
+        if !self
+            .record
+            .parameters
+            .iter()
+            .any(|p| p.name == Knob::Fabric.name())
         {
+            agree.push((
+                "across_strength_ratio",
+                config.across_strength_ratio,
+                file.across_strength_ratio,
+            ));
+        }
+        for (name, config, file) in agree {
             if config != file {
                 let said = |v: Option<f64>| match v {
                     Some(r) => format!("{name} = {r}"),

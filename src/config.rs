@@ -391,10 +391,10 @@ impl Study {
             None => None,
         };
         // Validated with the rest of each matrix (`matrix_model`).
-        let strength_rmin = [Some(&raw.matrix), raw.alternate_matrix.as_ref()]
-            .map(|m| m.and_then(|m| m.strength_rmin_mm).map(|mm| mm * 1e-3));
-        let fabric = [Some(&raw.matrix), raw.alternate_matrix.as_ref()]
-            .map(|m| m.and_then(|m| m.across_strength_ratio).unwrap_or(1.0));
+        let matrices = [Some(&raw.matrix), raw.alternate_matrix.as_ref()];
+        let strength_rmin =
+            matrices.map(|m| m.and_then(|m| m.strength_rmin_mm).map(|mm| mm * 1e-3));
+        let fabric = matrices.map(|m| m.and_then(|m| m.across_strength_ratio).unwrap_or(1.0));
         let l = &raw.lamination;
         let lamination = if l.enabled {
             positive("lamination.spacing_mm", l.spacing_mm)?;

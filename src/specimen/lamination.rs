@@ -130,9 +130,6 @@ pub struct BondSpec {
 /// lie between the planes (measured from 0.495 to 0.35 mm discs: docs/NOTEBOOK.md, "The
 /// strength fabric (session 42)").
 pub fn fabric_factor(ratio: f64, branch: [f64; 2], plane_normal: [f64; 2]) -> f64 {
-    if ratio == 1.0 {
-        return 1.0;
-    }
     let len = branch[0].hypot(branch[1]);
     let c = ((branch[0] * plane_normal[0] + branch[1] * plane_normal[1]) / len).abs();
     let theta = c.min(1.0).acos().to_degrees().round().to_radians();
