@@ -293,6 +293,14 @@ pub struct RawCalibration {
     /// "The UCS and the point-load force have separate knobs").
     #[serde(default = "default_difference_step")]
     pub difference_step: f64,
+    /// Whether the objective counts the two moduli (default: yes). With `false` the search
+    /// fits the four peak means alone and reports the moduli: for a search on strengths
+    /// alone, which moves a modulus only through the cracking before half the peak, a
+    /// modulus miss no strength can close (the shipped model's parallel modulus is 1.63 times
+    /// the lab's, the moduli's anisotropy the lab's reversed) otherwise steers the strengths.
+    /// Refused with a stiffness knob.
+    #[serde(default = "default_fit_moduli")]
+    pub fit_moduli: bool,
 }
 
 fn default_mode() -> String {
@@ -319,6 +327,9 @@ fn default_joint_kn_max_ratio() -> f64 {
 fn default_difference_step() -> f64 {
     0.15
 }
+fn default_fit_moduli() -> bool {
+    true
+}
 
 impl Default for RawCalibration {
     fn default() -> Self {
@@ -335,6 +346,7 @@ impl Default for RawCalibration {
             fine_iterations: default_fine_iterations(),
             joint_kn_max_ratio: default_joint_kn_max_ratio(),
             difference_step: default_difference_step(),
+            fit_moduli: default_fit_moduli(),
         }
     }
 }
@@ -637,6 +649,14 @@ impl Problem {
             );
         }
         let knobs = c.knobs();
+        if let Some(k) = knobs.iter().find(|k| k.is_stiffness() && !c.fit_moduli) {
+            bail!(
+                "config {}: calibration.fit_moduli = false with the stiffness knob {}: a \
+                 stiffness is fitted to the moduli",
+                study.config_path.display(),
+                k.name()
+            );
+        }
         let config_values = knobs.iter().map(|k| k.get(&base)).collect();
         Ok(Problem {
             joint_kn_max_ratio: c.joint_kn_max_ratio,
@@ -653,7 +673,7 @@ impl Problem {
             targets: Targets::from_lab(lab)?,
             tolerance: c.tolerance,
             max_iterations: c.max_iterations,
-            fitted: [true; 6],
+            fitted: [c.fit_moduli, c.fit_moduli, true, true, true, true],
         })
     }
 
@@ -1737,6 +1757,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 achieved,
                 tolerance,
                 hit: (achieved - target).abs() <= tolerance,
+                reported_only: !problem.fitted[k],
                 slopes: surface.map(|p| p.slopes[k].clone()),
                 noise: surface.map(|p| p.target_noise[k]),
                 why: None,
@@ -1745,7 +1766,7 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
         .collect();
     Calibration {
         method: format!(
-            "Rock-level calibration of {} knobs ({}) to the six lab group means, in log space: \
+            "Rock-level calibration of {} knobs ({}) to {}, in log space: \
              {}similarity steps (all stiffnesses by the mean modulus error, all strengths by the \
              mean peak error), then Levenberg-Marquardt with a central-difference Jacobian \
              (each knob times exp(+-{})) and Broyden updates. {}{}Each evaluation runs the UCS \
@@ -1760,6 +1781,12 @@ pub fn report_section(problem: &Problem, out: &Outcome, method_note: &str) -> Ca
                 .map(|k| k.name())
                 .collect::<Vec<_>>()
                 .join(", "),
+            if problem.fitted[..2].iter().all(|f| *f) {
+                "the six lab group means"
+            } else {
+                "the lab's four peak means (the two moduli reported, not fitted: \
+                 calibration.fit_moduli = false)"
+            },
             if out.stiffness_iterations > 0 {
                 format!(
                     "first the stiffness knobs alone against the two moduli alone ({} \
@@ -2940,6 +2967,38 @@ mod tests {
         let (file, _) = CalibratedFile::read(Path::new("calibrated.toml")).unwrap();
         let (_, _, with) = warm_started(vec![Knob::MatrixTensile, Knob::Fabric], &file);
         assert_eq!(with.base.matrix.across_strength_ratio, Some(1.0));
+    }
+
+    /// `fit_moduli = false`: the objective counts the four peaks alone, so a modulus miss
+    /// no strength can close adds nothing to it, and a stiffness knob is refused.
+    #[test]
+    fn a_search_told_not_to_fit_the_moduli_scores_the_peaks_alone() {
+        let mut study = shipped_study();
+        let lab = LabData::load(&study.lab_dir).unwrap();
+        let shipped = Problem::new(&study, &lab).unwrap();
+        assert_eq!(shipped.fitted, [true; 6]);
+        let c = study.raw.calibration.as_mut().unwrap();
+        c.fit_moduli = false;
+        let peaks = Problem::new(&study, &lab).unwrap();
+        assert_eq!(peaks.fitted, [false, false, true, true, true, true]);
+        assert_eq!(peaks.n_fitted(), 4);
+        // Every target 10% high but the parallel modulus, 63% high (the shipped model's).
+        let mut sims = peaks.targets.values.map(|t| 1.1 * t);
+        sims[0] = 1.63 * peaks.targets.values[0];
+        let (all, four) = (shipped.residuals(&sims), peaks.residuals(&sims));
+        assert_eq!((four[0], four[1]), (0.0, 0.0));
+        assert!((four[2] - 1.1f64.ln()).abs() < 1e-12 && (all[0] - 1.63f64.ln()).abs() < 1e-12);
+        assert_eq!(peaks.hits(&peaks.targets.values), 4);
+        let c = study.raw.calibration.as_mut().unwrap();
+        c.knobs = Some(vec![Knob::MatrixTensile, Knob::MatrixEmod]);
+        let Err(err) = Problem::new(&study, &lab) else {
+            panic!("a stiffness knob with fit_moduli = false was accepted")
+        };
+        let err = err.to_string();
+        assert!(
+            err.contains("fit_moduli") && err.contains("matrix.emod_gpa"),
+            "{err}"
+        );
     }
 
     #[test]

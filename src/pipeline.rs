@@ -1824,6 +1824,7 @@ mod limits_tests {
             achieved,
             tolerance: 0.05 * target,
             hit: (achieved - target).abs() <= 0.05 * target,
+            reported_only: false,
             slopes: None,
             noise: None,
             why: None,

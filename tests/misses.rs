@@ -26,6 +26,7 @@ fn one_target(ratio: f64, radius: Option<f64>) -> Calibration {
             achieved: 10.0 * ratio,
             tolerance: 0.5,
             hit: false,
+            reported_only: false,
             slopes: Some(vec![1.0]),
             noise: Some(0.01),
             why: None,

@@ -283,6 +283,7 @@ fn fixture_calibration() -> Calibration {
         achieved,
         tolerance,
         hit: (achieved - target).abs() <= tolerance,
+        reported_only: false,
         slopes: None,
         noise: None,
         why: None,

@@ -244,6 +244,14 @@ pub fn explain(c: &mut Calibration) {
             if t.hit {
                 return None;
             }
+            if t.reported_only {
+                return Some(
+                    "Not fitted: the search fitted the peaks alone (calibration.fit_moduli = \
+                     false) and moved no stiffness, so this is the start point's stiffnesses' \
+                     miss, not the search's."
+                        .to_string(),
+                );
+            }
             Some(match d {
                 None => "Not diagnosed: the calibration recorded no response surface for it \
                          (a file written before session 32, a two-stage search, or too few \
@@ -337,6 +345,7 @@ mod tests {
             achieved: 10.0 * ratio,
             tolerance: 0.5,
             hit: (ratio - 1.0).abs() <= 0.05,
+            reported_only: false,
             slopes: Some(slopes.to_vec()),
             noise: Some(noise),
             why: None,
@@ -465,5 +474,15 @@ mod tests {
             .as_deref()
             .unwrap()
             .starts_with("Not diagnosed"));
+        // A target the search did not fit is said to be so, whatever its surface.
+        let mut t = target("E", "GPa", 1.6, &[1.0, 0.0], 0.01);
+        t.reported_only = true;
+        let mut c = calibration(vec![t]);
+        explain(&mut c);
+        assert!(c.targets[0]
+            .why
+            .as_deref()
+            .unwrap()
+            .starts_with("Not fitted"));
     }
 }

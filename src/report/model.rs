@@ -382,6 +382,10 @@ pub struct CalibrationTarget {
     pub tolerance: f64,
     /// Whether `|achieved - target| <= tolerance`.
     pub hit: bool,
+    /// Reported, not fitted: the search's objective left it out (`calibration.fit_moduli =
+    /// false`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub reported_only: bool,
     /// The search's local response surface at the calibrated point: `d ln(achieved) /
     /// d ln(parameter)` for each of `Calibration::parameters`, in their order (`None`: no
     /// surface was measured, or the target was not fitted).
