@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""Run 2's calibrated fabric model on specimens the calibration never saw.
+
+Run from the project root: python3 studies/fabric-calibration-s43/validate.py
+The calibration's specimens come from seeds derived from the master seed
+(calibrate::calibration_seeds); the sweep's are seeds 1, 2, ... So these UCS specimens are
+fresh packings, and the same packings as the shipped model's lines in
+studies/resolution-ucs-*.jsonl at 0.495 mm: the anisotropies are paired per packing.
+"""
+import csv
+import json
+import math
+import statistics as st
+
+D = "studies/fabric-calibration-s43/peaks-only"
+
+
+def t975(df):
+    table = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26,
+             10: 2.23, 15: 2.13, 20: 2.09, 30: 2.04}
+    return table.get(df) or table[min(table, key=lambda k: abs(k - df))]
+
+
+def peaks(path, value=0.495):
+    out = {}
+    for line in open(path):
+        d = json.loads(line)
+        if abs(d["value"] - value) < 1e-9:
+            out.update(zip(d["seeds"], d["peaks"]))
+    return out
+
+
+lab = [(r["orientation"], float(r["ucs_mpa"])) for r in csv.DictReader(open("lab-data/ucs.csv"))]
+
+
+def r2_of_means(par, perp):
+    ybar = sum(v for _, v in lab) / len(lab)
+    sst = sum((v - ybar) ** 2 for _, v in lab)
+    sse = sum((v - (par if o == "parallel" else perp)) ** 2 for o, v in lab)
+    return 1 - sse / sst
+
+
+def mean_ci(xs):
+    m = st.mean(xs)
+    h = t975(len(xs) - 1) * st.stdev(xs) / math.sqrt(len(xs)) if len(xs) > 1 else float("nan")
+    return m, h
+
+
+fab = {o: peaks(f"{D}/ucs-{o}.jsonl") for o in ("parallel", "perpendicular")}
+ship = {o: peaks(f"studies/resolution-ucs-{o}.jsonl") for o in ("parallel", "perpendicular")}
+labm = {o: st.mean(v for k, v in lab if k == o) for o in ("parallel", "perpendicular")}
+means = {}
+for o in ("parallel", "perpendicular"):
+    m, h = mean_ci(list(fab[o].values()))
+    means[o] = m
+    sm = st.mean(ship[o].values())
+    print(f"UCS {o}: fabric (run 2) {m:.2f} +- {h:.2f} MPa (95%; {len(fab[o])} fresh specimens), "
+          f"{100 * (m / labm[o] - 1):+.1f}% from the lab's {labm[o]:.2f}; shipped {sm:.2f} "
+          f"({len(ship[o])}), {100 * (sm / labm[o] - 1):+.1f}%")
+common = sorted(set(fab["parallel"]) & set(fab["perpendicular"]))
+la = [math.log(fab["perpendicular"][s] / fab["parallel"][s]) for s in common]
+ls = [math.log(ship["perpendicular"][s] / ship["parallel"][s]) for s in common]
+for name, xs in (("fabric (run 2)", la), ("shipped", ls)):
+    m, h = mean_ci(xs)
+    print(f"anisotropy per packing, {name}: {math.exp(m):.2f} (95% {math.exp(m - h):.2f} to "
+          f"{math.exp(m + h):.2f}; {len(xs)} packings); lab {labm['perpendicular'] / labm['parallel']:.2f}")
+ship_means = {o: st.mean(ship[o].values()) for o in ship}
+print(f"R2 of the two orientation means against the lab's {len(lab)} UCS specimens: fabric (run 2) "
+      f"{r2_of_means(means['parallel'], means['perpendicular']):.3f}, shipped "
+      f"{r2_of_means(ship_means['parallel'], ship_means['perpendicular']):.3f}, ceiling (the lab's "
+      f"own means) {r2_of_means(labm['parallel'], labm['perpendicular']):.3f}")
