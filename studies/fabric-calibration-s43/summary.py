@@ -13,6 +13,7 @@ FILES = [
     ("shipped (session 34, 0.7 mm, six targets)", "calibrated.toml"),
     ("run 1: fabric, six targets", f"{D}/calibrated.toml"),
     ("run 2: fabric, the four peaks", f"{D}/peaks-only/calibrated.toml"),
+    ("the shipped model on run 2's specimens and objective", f"{D}/shipped-peaks/calibrated.toml"),
 ]
 
 
@@ -28,7 +29,8 @@ def main():
         print(f"## {label} ({path}; {prov['simulations']} simulations, {prov['wall_s']:.0f} s, "
               f"git {prov['git_commit']})")
         for p in rec["parameters"]:
-            print(f"  {p['name']:44s} {p['calibrated']:10.4f} {p['unit']}  (search SE {100 * p['search_se']:.1f}%)")
+            se = f"search SE {100 * p['search_se']:.1f}%" if "search_se" in p else "no search SE"
+            print(f"  {p['name']:44s} {p['calibrated']:10.4f} {p['unit']}  ({se})")
         t = {x["name"]: x for x in rec["targets"]}
         sq_all = sq_peaks = 0.0
         for name, x in t.items():
