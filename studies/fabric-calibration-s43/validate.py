@@ -69,3 +69,39 @@ print(f"R2 of the two orientation means against the lab's {len(lab)} UCS specime
       f"{r2_of_means(means['parallel'], means['perpendicular']):.3f}, shipped "
       f"{r2_of_means(ship_means['parallel'], ship_means['perpendicular']):.3f}, ceiling (the lab's "
       f"own means) {r2_of_means(labm['parallel'], labm['perpendicular']):.3f}")
+
+# The point load on fresh blocks (seeds 1-8 at the pipeline's 0.005 m/s), against the lab's
+# means and the shipped model's blocks of the same seeds (studies/rate-pl-*.jsonl).
+lab_pl = [(r["orientation"], float(r["force_kn"])) for r in csv.DictReader(open("lab-data/point_load.csv"))]
+
+
+def pl_peaks(path, value=0.005):
+    out = {}
+    for line in open(path):
+        d = json.loads(line)
+        if d["param"] == "speed" and abs(d["value"] - value) < 1e-12:
+            out.update(zip(d["seeds"], d["peaks"]))
+    return out
+
+
+pl_means = {}
+for o in ("parallel", "perpendicular"):
+    try:
+        f = pl_peaks(f"{D}/pl-{o}.jsonl")
+    except FileNotFoundError:
+        print(f"point load {o}: not run yet")
+        continue
+    s = pl_peaks(f"studies/rate-pl-{o}.jsonl")
+    s = {k: s[k] for k in f}
+    lo = st.mean(v for k, v in lab_pl if k == o)
+    ratio = [math.log(f[k] / s[k]) for k in f]
+    m, h = mean_ci(ratio)
+    pl_means[o] = (st.mean(f.values()), lo)
+    print(f"point load {o}: fabric (run 2) mean {st.mean(f.values()):.3f} kN (median "
+          f"{st.median(f.values()):.3f}; {len(f)} fresh blocks), lab {lo:.3f}; shipped on the same "
+          f"blocks {st.mean(s.values()):.3f} (median {st.median(s.values()):.3f}); fabric over "
+          f"shipped per block {math.exp(m):.2f} (95% {math.exp(m - h):.2f} to {math.exp(m + h):.2f})")
+if len(pl_means) == 2:
+    print(f"point-load anisotropy of the means: fabric (run 2) "
+          f"{pl_means['perpendicular'][0] / pl_means['parallel'][0]:.2f}, lab "
+          f"{pl_means['perpendicular'][1] / pl_means['parallel'][1]:.2f}")
