@@ -105,3 +105,15 @@ if len(pl_means) == 2:
     print(f"point-load anisotropy of the means: fabric (run 2) "
           f"{pl_means['perpendicular'][0] / pl_means['parallel'][0]:.2f}, lab "
           f"{pl_means['perpendicular'][1] / pl_means['parallel'][1]:.2f}")
+
+# The start of run 2's resolution study: its UCS at 0.35 mm (other packings than at 0.495 mm,
+# so not paired), against its 0.495 mm specimens above.
+for o in ("parallel", "perpendicular"):
+    fine = peaks(f"{D}/ucs-{o}.jsonl", 0.35)
+    if not fine:
+        print(f"UCS {o} at 0.35 mm: not run yet")
+        continue
+    m = st.mean(fine.values())
+    print(f"UCS {o} at 0.35 mm: {m:.2f} MPa ({len(fine)} specimens), "
+          f"{100 * (m / means[o] - 1):+.1f}% from its {means[o]:.2f} at 0.495 mm "
+          f"({len(fab[o])}); too few for a verdict below about 8 per size")
