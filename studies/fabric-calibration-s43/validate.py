@@ -106,8 +106,9 @@ if len(pl_means) == 2:
           f"{pl_means['perpendicular'][0] / pl_means['parallel'][0]:.2f}, lab "
           f"{pl_means['perpendicular'][1] / pl_means['parallel'][1]:.2f}")
 
-# The start of run 2's resolution study: its UCS at 0.35 mm (other packings than at 0.495 mm,
-# so not paired), against its 0.495 mm specimens above.
+# Run 2's resolution study: its UCS at 0.35 mm (the same seeds give other packings than at
+# 0.495 mm, so not paired), against its 0.495 mm specimens above. The verdict against the 10%
+# criterion, with its interval, is the project's own: `studies --config {D}/pipeline.toml`.
 for o in ("parallel", "perpendicular"):
     fine = peaks(f"{D}/ucs-{o}.jsonl", 0.35)
     if not fine:
@@ -116,4 +117,4 @@ for o in ("parallel", "perpendicular"):
     m = st.mean(fine.values())
     print(f"UCS {o} at 0.35 mm: {m:.2f} MPa ({len(fine)} specimens), "
           f"{100 * (m / means[o] - 1):+.1f}% from its {means[o]:.2f} at 0.495 mm "
-          f"({len(fab[o])}); too few for a verdict below about 8 per size")
+          f"({len(fab[o])}); the verdict: `studies --config {D}/pipeline.toml`")
