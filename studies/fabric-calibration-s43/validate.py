@@ -118,3 +118,36 @@ for o in ("parallel", "perpendicular"):
     print(f"UCS {o} at 0.35 mm: {m:.2f} MPa ({len(fine)} specimens), "
           f"{100 * (m / means[o] - 1):+.1f}% from its {means[o]:.2f} at 0.495 mm "
           f"({len(fab[o])}); the verdict: `studies --config {D}/pipeline.toml`")
+
+# The anisotropy per packing at 0.35 mm and its change per doubling (independent packings at
+# the two sizes, so the two means' standard errors add).
+fine = {o: peaks(f"{D}/ucs-{o}.jsonl", 0.35) for o in ("parallel", "perpendicular")}
+common35 = sorted(set(fine["parallel"]) & set(fine["perpendicular"]))
+if len(common35) > 1:
+    l35 = [math.log(fine["perpendicular"][s] / fine["parallel"][s]) for s in common35]
+    m0, h0 = mean_ci(la)
+    m1, h1 = mean_ci(l35)
+    se = math.hypot(h0 / t975(len(la) - 1), h1 / t975(len(l35) - 1))
+    d = m1 - m0
+    print(f"anisotropy per packing, fabric (run 2) at 0.35 mm: {math.exp(m1):.2f} (95% "
+          f"{math.exp(m1 - h1):.2f} to {math.exp(m1 + h1):.2f}; {len(l35)} packings); per doubling "
+          f"{100 * (math.exp(d) - 1):+.1f}% (95% {100 * (math.exp(d - 2.01 * se) - 1):+.1f}% to "
+          f"{100 * (math.exp(d + 2.01 * se) - 1):+.1f}%)")
+
+# The paired sweeps (the same specimens at both values): each pair's change and the spread of
+# the log ratios, which sets how many pairs a verdict needs. The verdicts: `studies --config`.
+for name, base, half in (("rate", 0.00625, 0.003125), ("timestep", 0.7, 0.35)):
+    for o in ("parallel", "perpendicular"):
+        try:
+            a, b = peaks(f"{D}/{name}-ucs-{o}.jsonl", base), peaks(f"{D}/{name}-ucs-{o}.jsonl", half)
+        except FileNotFoundError:
+            print(f"UCS {name} {o}: not run yet")
+            continue
+        pairs = sorted(set(a) & set(b))
+        if len(pairs) < 2:
+            print(f"UCS {name} {o}: fewer than two pairs")
+            continue
+        r = [math.log(b[s] / a[s]) for s in pairs]
+        print(f"UCS {name} {o}, {base} -> {half}: pairs "
+              + ", ".join(f"{100 * (math.exp(x) - 1):+.1f}%" for x in r)
+              + f"; per-pair SD of the log ratio {st.stdev(r):.3f} ({len(r)} pairs)")
