@@ -6,7 +6,9 @@ folders, by the distance of a crack (or a contact's branch midpoint) to the near
 - the matrix cracks before the peak per flat-joint contact, relative to the whole specimen's;
 - the share of flat-joint contacts whose branch lies within 60 degrees of the planes' normal
   (the contacts a lateral expansion opens, where the tensile matrix cracks form);
-- their ratio: the pre-peak crack rate of those contacts relative to the far field.
+- their ratio: the pre-peak crack rate of those contacts, relative to the whole specimen's;
+- the band per face: the width of material that would carry no crack, the deficit of that
+  rate under the far field's (bins from 1.5 mm) summed over the bins nearer than 1.5 mm.
 
 Usage: python3 band.py LABEL=DIR,DIR,... [LABEL=DIR,...]   (needs numpy)
 Only planes normal to x (loading parallel to the laminae) are handled: the spacing and offset
@@ -17,7 +19,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 SPACING = 7.5e-3
-BINS_MM = np.arange(0.0, 3.75 + 1e-9, 0.25)
+BIN_MM = 0.125
+BINS_MM = np.arange(0.0, 3.75 + 1e-9, BIN_MM)
 
 
 def point_arrays(path, lines=False):
@@ -80,7 +83,27 @@ def main(groups):
               f'{crack.sum() / len(rows):.0f} matrix cracks before the peak per specimen')
         print('  crack rate per contact:  ' + ' '.join(f'{v:4.2f}' for v in rate))
         print('  share across-oriented:   ' + ' '.join(f'{v:4.2f}' for v in share))
-        print('  rate per such contact:   ' + ' '.join(f'{v:4.2f}' for v in rate / share))
+        per = rate / share
+        print('  rate per such contact:   ' + ' '.join(f'{v:4.2f}' for v in per))
+        # The band: the width of material that would carry no crack, per face, the deficit of
+        # the opened contacts' rate under the far field's (1.5 mm and beyond) summed over the
+        # bins nearer than 1.5 mm.
+        d_mean = 2e3 * rows[0]['rmean']
+        deficit = band(crack, contact, across)
+        each = [band(r['crack'], r['contact'], r['across']) for r in rows]
+        se = np.std(each, ddof=1) / np.sqrt(len(each))
+        print(f'  band per face: {deficit:.3f} mm (specimens {np.mean(each):.3f} +- {se:.3f} SE) = '
+              f'{deficit / d_mean:.3f} mean disc diameters ({d_mean:.3f} mm)')
+
+
+def band(crack, contact, across):
+    """The width (mm) of material that would carry no crack, per face: the deficit of the
+    opened contacts' crack rate under the far field's (1.5 mm and beyond), summed over the bins
+    nearer than 1.5 mm."""
+    per = (crack / contact) / (across / contact)
+    far = per[BINS_MM[:-1] >= 1.5].mean()
+    near = BINS_MM[:-1] < 1.5
+    return float(np.sum(1.0 - per[near] / far) * BIN_MM)
 
 
 if __name__ == '__main__':
