@@ -11,8 +11,8 @@ folders, by the distance of a crack (or a contact's branch midpoint) to the near
   rate under the far field's (bins from 1.5 mm) summed over the bins nearer than 1.5 mm.
 
 Usage: python3 band.py LABEL=DIR,DIR,... [LABEL=DIR,...]   (needs numpy)
-Only planes normal to x (loading parallel to the laminae) are handled: the spacing and offset
-the offset is read from result.json's specimen record, the spacing is the shipped 7.5 mm.
+Only planes normal to x (loading parallel to the laminae) are handled: the offset is read
+from result.json's specimen record, the spacing is the shipped 7.5 mm.
 """
 import csv, json, sys
 import xml.etree.ElementTree as ET
@@ -32,9 +32,9 @@ def point_arrays(path, lines=False):
                 data[da.get('Name')] = np.array(da.text.split(), dtype=float)
     pts = root.find('.//Points/DataArray')
     data['points'] = np.array(pts.text.split(), dtype=float).reshape(-1, 3)[:, :2]
-    conn = [da for da in root.iter('DataArray') if da.get('Name') == 'connectivity']
     if lines:
-        data['connectivity'] = np.array(conn[0].text.split(), dtype=int).reshape(-1, 2)
+        conn = next(da for da in root.iter('DataArray') if da.get('Name') == 'connectivity')
+        data['connectivity'] = np.array(conn.text.split(), dtype=int).reshape(-1, 2)
     return data
 
 
@@ -43,25 +43,30 @@ def to_plane(x, offset):
     return np.minimum(u, SPACING - u) * 1e3
 
 
+def peak_step(d):
+    """The step of a UCS run's peak: curve.csv has a row every 50 steps (the shipped
+    [ucs_test] record_every)."""
+    stress = [float(r[1]) for r in list(csv.reader(open(f'{d}/curve.csv')))[1:]]
+    return 50 * int(np.argmax(stress))
+
+
 def specimen(d):
     res = json.load(open(f'{d}/result.json'))
     offset = res['specimen']['lamination_offset']
-    record_every = 50  # the shipped [ucs_test] record_every: curve row k is step 50 k
-    stress = [float(r[1]) for r in list(csv.reader(open(f'{d}/curve.csv')))[1:]]
-    peak_step = record_every * int(np.argmax(stress))
     cracks = point_arrays(f'{d}/final_cracks.vtu')
-    discs = point_arrays(f'{d}/final_particles.vtu')['points']
+    particles = point_arrays(f'{d}/final_particles.vtu')
+    discs = particles['points']
     bonds = point_arrays(f'{d}/final_bonds.vtu', lines=True)
     fj = bonds['model'] == 2
     a, b = discs[bonds['connectivity'][fj, 0]], discs[bonds['connectivity'][fj, 1]]
     branch = b - a
     across = np.abs(branch[:, 0]) / np.hypot(branch[:, 0], branch[:, 1]) > 0.5
-    pre = (cracks['step'] < peak_step) & (cracks['joint'] == 0)
+    pre = (cracks['step'] < peak_step(d)) & (cracks['joint'] == 0)
     return dict(
         crack=np.histogram(to_plane(cracks['points'][pre, 0], offset), BINS_MM)[0],
         contact=np.histogram(to_plane(0.5 * (a + b)[:, 0], offset), BINS_MM)[0],
         across=np.histogram(to_plane(0.5 * (a + b)[across, 0], offset), BINS_MM)[0],
-        rmean=float(np.mean(point_arrays(f'{d}/final_particles.vtu')['radius'])),
+        rmean=float(np.mean(particles['radius'])),
         ucs=res['ucs']['ucs'] / 1e6,
         bonds=res['specimen']['bonds'],
     )
@@ -85,22 +90,19 @@ def main(groups):
         print('  share across-oriented:   ' + ' '.join(f'{v:4.2f}' for v in share))
         per = rate / share
         print('  rate per such contact:   ' + ' '.join(f'{v:4.2f}' for v in per))
-        # The band: the width of material that would carry no crack, per face, the deficit of
-        # the opened contacts' rate under the far field's (1.5 mm and beyond) summed over the
-        # bins nearer than 1.5 mm.
         d_mean = 2e3 * rows[0]['rmean']
-        deficit = band(crack, contact, across)
-        each = [band(r['crack'], r['contact'], r['across']) for r in rows]
+        deficit = band(crack, across)
+        each = [band(r['crack'], r['across']) for r in rows]
         se = np.std(each, ddof=1) / np.sqrt(len(each))
         print(f'  band per face: {deficit:.3f} mm (specimens {np.mean(each):.3f} +- {se:.3f} SE) = '
               f'{deficit / d_mean:.3f} mean disc diameters ({d_mean:.3f} mm)')
 
 
-def band(crack, contact, across):
+def band(crack, across):
     """The width (mm) of material that would carry no crack, per face: the deficit of the
-    opened contacts' crack rate under the far field's (1.5 mm and beyond), summed over the bins
-    nearer than 1.5 mm."""
-    per = (crack / contact) / (across / contact)
+    opened contacts' crack rate (cracks per across-oriented contact; its scale cancels) under
+    the far field's (1.5 mm and beyond), summed over the bins nearer than 1.5 mm."""
+    per = crack / across
     far = per[BINS_MM[:-1] >= 1.5].mean()
     near = BINS_MM[:-1] < 1.5
     return float(np.sum(1.0 - per[near] / far) * BIN_MM)

@@ -50,9 +50,9 @@ for name, files in FILES.items():
     se = math.sqrt(s2 / sxx)
     t = t975(n - 2)
     per = lambda slope: (1 / math.sqrt(2)) ** slope - 1
-    sizes = ', '.join(f'{r} mm {sum(ps) / len(ps):.2f} MPa ({len(ps)})' for r, ps in sorted(by_size.items(), reverse=True))
-    steps = []
     ordered = sorted(by_size.items(), reverse=True)
+    sizes = ', '.join(f'{r} mm {sum(ps) / len(ps):.2f} MPa ({len(ps)})' for r, ps in ordered)
+    steps = []
     for (r0, p0), (r1, p1) in zip(ordered, ordered[1:]):
         m0, m1 = sum(p0) / len(p0), sum(p1) / len(p1)
         steps.append(f'{r0} -> {r1} mm {100 * (m1 / m0 - 1):+.1f}%')
