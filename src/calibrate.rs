@@ -1986,11 +1986,18 @@ impl CalibratedFile {
     /// every fitted knob's does.
     pub fn apply(&self, study: &Study, file_sha: &str) -> anyhow::Result<Study> {
         let (config, file) = (&study.raw.matrix, &self.matrix);
-        let mut agree = vec![(
-            "strength_rmin_mm",
-            config.strength_rmin_mm,
-            file.strength_rmin_mm,
-        )];
+        let mut agree = vec![
+            (
+                "strength_rmin_mm",
+                config.strength_rmin_mm,
+                file.strength_rmin_mm,
+            ),
+            (
+                "strength_size_exponent",
+                config.strength_size_exponent,
+                file.strength_size_exponent,
+            ),
+        ];
         if !self
             .record
             .parameters
@@ -2207,6 +2214,25 @@ mod tests {
                 }
             }
         }
+        // So is one fitted with the strengths scaled by another exponent.
+        for (stated, other) in [
+            (Some(0.27), None),
+            (None, Some(0.27)),
+            (Some(0.27), Some(0.3)),
+        ] {
+            let mut raw = shipped.raw.clone();
+            raw.matrix.strength_rmin_mm = Some(0.7);
+            raw.matrix.strength_size_exponent = stated;
+            let study = Study::from_raw(raw, &shipped.config_path, "s".into()).unwrap();
+            file.matrix.strength_rmin_mm = Some(0.7);
+            file.matrix.strength_size_exponent = other;
+            let e = format!(
+                "{:#}",
+                file.apply(&study, &sha).expect_err("another exponent")
+            );
+            assert!(e.contains("strength_size_exponent = 0.27"), "{e}");
+        }
+        file.matrix.strength_size_exponent = None;
         file.matrix.strength_rmin_mm = None;
         for (stated, other) in [(Some(0.5), None), (None, Some(0.5)), (Some(0.5), Some(0.6))] {
             let mut raw = shipped.raw.clone();

@@ -114,12 +114,17 @@ pub struct RawMatrix {
     pub elements: u8,
     /// The smallest disc radius (mm) the strengths are stated at. When set, a specimen whose
     /// smallest radius is `rmin` gets its tensile strength and cohesion times
-    /// `sqrt(strength_rmin_mm / rmin)`: a bonded-particle model's fracture toughness goes as
-    /// its bond strength times the square root of its disc size (Potyondy & Cundall 2004), so
-    /// the scaled strengths keep the toughness at any disc size. Unset (the default, PFC's
+    /// `(strength_rmin_mm / rmin)^q`, q = `strength_size_exponent`. Unset (the default, PFC's
     /// convention): the strengths as stated at every disc size.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub strength_rmin_mm: Option<f64>,
+    /// The exponent q of that scaling, in [0, 1]; only with `strength_rmin_mm`. Unset: 0.5, the
+    /// square root that keeps a bonded-particle model's fracture toughness (bond strength times
+    /// the square root of the disc size; Potyondy & Cundall 2004). A smaller q keeps a measured
+    /// macroscopic strength instead: a matrix whose UCS goes as rmin^b at fixed bond strengths
+    /// (and in proportion to them) holds its UCS with q = b.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strength_size_exponent: Option<f64>,
     /// The matrix's strength fabric: the tensile strength and cohesion of a bond whose normal
     /// lies across the laminae (the bonds a parting along a lamina opens) over those of a bond
     /// along them. A bond whose normal makes the angle theta with the laminae's normal gets
@@ -281,6 +286,23 @@ impl Default for RawReport {
     }
 }
 
+/// Matrix strengths stated at one disc size and scaled to others (`strength_rmin_mm`,
+/// `strength_size_exponent`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StrengthScaling {
+    /// The smallest disc radius (m) the strengths are stated at.
+    pub rmin: f64,
+    /// q: a specimen of smallest radius r gets the strengths times `(rmin / r)^q`.
+    pub exponent: f64,
+}
+
+impl StrengthScaling {
+    /// The factor on the stated strengths of a specimen whose smallest radius is `rmin` (m).
+    pub fn factor_at(self, rmin: f64) -> f64 {
+        (self.rmin / rmin).powf(self.exponent)
+    }
+}
+
 /// The validated study, in SI units.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Study {
@@ -311,9 +333,10 @@ pub struct Study {
     pub pl_size: [f64; 2],
     pub matrix: MatrixModel,
     pub alternate: Option<MatrixModel>,
-    /// The smallest radius (m) the matrix strengths are stated at, and the alternate matrix's
-    /// (`strength_rmin_mm`; [`Study::matrices_at`]).
-    pub strength_rmin: [Option<f64>; 2],
+    /// The smallest radius (m) the matrix strengths are stated at and the exponent they scale
+    /// with, and the alternate matrix's (`strength_rmin_mm`, `strength_size_exponent`;
+    /// [`Study::matrices_at`]).
+    pub strength_rmin: [Option<StrengthScaling>; 2],
     /// The across-laminae strength ratio of the matrix and of the alternate matrix
     /// (`across_strength_ratio`; 1 where unset). The bonding applies it only with a
     /// lamination, whose planes orient it.
@@ -392,8 +415,14 @@ impl Study {
         };
         // Validated with the rest of each matrix (`matrix_model`).
         let matrices = [Some(&raw.matrix), raw.alternate_matrix.as_ref()];
-        let strength_rmin =
-            matrices.map(|m| m.and_then(|m| m.strength_rmin_mm).map(|mm| mm * 1e-3));
+        let strength_rmin = matrices.map(|m| {
+            m.and_then(|m| {
+                m.strength_rmin_mm.map(|mm| StrengthScaling {
+                    rmin: mm * 1e-3,
+                    exponent: m.strength_size_exponent.unwrap_or(0.5),
+                })
+            })
+        });
         let fabric = matrices.map(|m| m.and_then(|m| m.across_strength_ratio).unwrap_or(1.0));
         let l = &raw.lamination;
         let lamination = if l.enabled {
@@ -539,10 +568,10 @@ impl Study {
 
     /// The matrix and alternate matrix of a specimen whose smallest disc radius is `rmin` (m):
     /// the stated ones, with the strengths of each that states a `strength_rmin_mm` times
-    /// `sqrt(strength_rmin / rmin)` (exactly the stated ones at that radius).
+    /// `(strength_rmin / rmin)^q` (exactly the stated ones at that radius).
     pub fn matrices_at(&self, rmin: f64) -> (MatrixModel, Option<MatrixModel>) {
-        let at = |m: MatrixModel, stated: Option<f64>| match stated {
-            Some(r) if r != rmin => m.with_strengths_scaled((r / rmin).sqrt()),
+        let at = |m: MatrixModel, stated: Option<StrengthScaling>| match stated {
+            Some(s) if s.rmin != rmin => m.with_strengths_scaled(s.factor_at(rmin)),
             _ => m,
         };
         (
@@ -600,6 +629,20 @@ fn matrix_model(
             return Err(bad(
                 &f(name),
                 &format!("must be a positive number, got {v}"),
+            ));
+        }
+    }
+    if let Some(q) = m.strength_size_exponent {
+        if m.strength_rmin_mm.is_none() {
+            return Err(bad(
+                &f("strength_size_exponent"),
+                "needs strength_rmin_mm, the disc size the strengths are stated at",
+            ));
+        }
+        if !(0.0..=1.0).contains(&q) {
+            return Err(bad(
+                &f("strength_size_exponent"),
+                &format!("must be between 0 and 1, got {q}"),
             ));
         }
     }
@@ -968,9 +1011,10 @@ mod tests {
             Study::from_raw(raw, &s.config_path, String::new())
         };
         let scaled = with(0.7, true).unwrap();
-        let r = scaled.strength_rmin[0].unwrap();
+        let r = scaled.strength_rmin[0].unwrap().rmin;
         assert_eq!(r, 0.7e-3);
-        assert_eq!(scaled.strength_rmin[1], Some(r));
+        assert_eq!(scaled.strength_rmin[0].unwrap().exponent, 0.5);
+        assert_eq!(scaled.strength_rmin[1], scaled.strength_rmin[0]);
         assert_eq!(strengths(scaled.matrices_at(r).0), stated);
         let (matrix, alternate) = scaled.matrices_at(r / 4.0);
         assert_eq!(
@@ -984,12 +1028,66 @@ mod tests {
         // The shipped file's hash, written before the field existed, is unchanged.
         let json = serde_json::to_string(&s.raw.matrix).unwrap();
         assert!(!json.contains("strength_rmin"), "{json}");
+        assert!(!json.contains("strength_size_exponent"), "{json}");
         for bad in [0.0, -0.5, f64::NAN] {
             match with(bad, false) {
                 Err(ConfigError::Invalid { field, .. }) => {
                     assert_eq!(field, "matrix.strength_rmin_mm")
                 }
                 other => panic!("strength_rmin_mm = {bad}: {other:?}"),
+            }
+        }
+    }
+
+    /// `strength_size_exponent` q replaces the square root: the strengths times
+    /// `(stated / rmin)^q` (closed form: 4^0.27 at a quarter of the stated radius, 2^-0.27 at
+    /// twice it, the stated ones at it and at every size with q = 0); it names another model,
+    /// needs `strength_rmin_mm`, and a value outside [0, 1] is named by its field.
+    #[test]
+    fn stated_strengths_scale_with_a_chosen_exponent_of_the_disc_size() {
+        let s = shipped();
+        let tensile = |m: MatrixModel| match m {
+            MatrixModel::FlatJoint(f) => f.tensile,
+            MatrixModel::ParallelBond(p) => p.tensile,
+        };
+        let stated = tensile(s.matrix);
+        let with = |at: Option<f64>, q: f64| {
+            let mut raw = s.raw.clone();
+            raw.matrix.strength_rmin_mm = at;
+            raw.matrix.strength_size_exponent = Some(q);
+            Study::from_raw(raw, &s.config_path, String::new())
+        };
+        let scaled = with(Some(0.495), 0.27).unwrap();
+        let r = 0.495e-3;
+        assert_eq!(
+            scaled.strength_rmin[0],
+            Some(StrengthScaling {
+                rmin: r,
+                exponent: 0.27
+            })
+        );
+        assert_eq!(tensile(scaled.matrices_at(r).0), stated);
+        let ratio = |rmin: f64| tensile(scaled.matrices_at(rmin).0) / stated;
+        assert!((ratio(r / 4.0) - 4f64.powf(0.27)).abs() < 1e-14);
+        assert!((ratio(2.0 * r) - 2f64.powf(-0.27)).abs() < 1e-14);
+        assert!((ratio(0.35e-3) - 1.0982).abs() < 1e-4);
+        assert_ne!(
+            scaled.model_sha256,
+            with(Some(0.495), 0.5).unwrap().model_sha256
+        );
+        let flat = with(Some(0.495), 0.0).unwrap();
+        assert_eq!(tensile(flat.matrices_at(r / 4.0).0), stated);
+        for (at, q) in [
+            (None, 0.27),
+            (Some(0.495), -0.1),
+            (Some(0.495), 1.5),
+            (Some(0.495), f64::NAN),
+        ] {
+            match with(at, q) {
+                Err(ConfigError::Invalid { field, .. }) => {
+                    assert_eq!(field, "matrix.strength_size_exponent")
+                }
+                other => panic!("strength_size_exponent = {q} at {at:?}: {other:?}"),
             }
         }
     }

@@ -554,14 +554,15 @@ pub fn micro_parameters(study: &Study) -> Vec<crate::report::model::MicroParamet
         "deg",
         Some(pf.friction_angle.to_degrees()),
     );
-    if let Some(r) = study.strength_rmin[0] {
+    if let Some(s) = study.strength_rmin[0] {
         add(
             group,
-            "strengths stated at smallest radius (scaled by its ratio to a specimen's, square root)",
-            r * 1e3,
+            "strengths stated at smallest radius (scaled by its ratio to a specimen's, to the power below)",
+            s.rmin * 1e3,
             "mm",
             None,
         );
+        add(group, "strength size exponent", s.exponent, "", None);
     }
     if study.lamination.is_some() && study.fabric[0] != 1.0 {
         add(
