@@ -299,7 +299,14 @@ pub struct StrengthScaling {
 impl StrengthScaling {
     /// The factor on the stated strengths of a specimen whose smallest radius is `rmin` (m).
     pub fn factor_at(self, rmin: f64) -> f64 {
-        (self.rmin / rmin).powf(self.exponent)
+        let ratio = self.rmin / rmin;
+        if self.exponent == 0.5 {
+            // The square root as before the exponent existed, to the bit (powf may differ
+            // in the last place), so the studies run with it reproduce.
+            ratio.sqrt()
+        } else {
+            ratio.powf(self.exponent)
+        }
     }
 }
 
@@ -1024,6 +1031,11 @@ mod tests {
         assert_eq!(strengths(alternate.unwrap()).0, 2.0 * 3.0 * stated.0);
         let (matrix, _) = scaled.matrices_at(2.0 * r);
         assert!((strengths(matrix).0 / stated.0 - 0.5f64.sqrt()).abs() < 1e-15);
+        // The default exponent is the square root to the bit, as before the exponent existed.
+        for at in [0.35e-3, 0.495e-3, 0.25e-3] {
+            let m = scaled.matrices_at(at).0;
+            assert_eq!(m, s.matrix.with_strengths_scaled((r / at).sqrt()));
+        }
         assert_ne!(scaled.model_sha256, s.model_sha256);
         // The shipped file's hash, written before the field existed, is unchanged.
         let json = serde_json::to_string(&s.raw.matrix).unwrap();
