@@ -84,11 +84,11 @@ def report(o, p, unscaled_035):
 
 
 # At 0.495 mm the two models are one (the factor is 1; seed 1 reproduces session 42's peak to
-# the bit), so both share the 0.495 mm pool: session 42's seeds 1-8 and this folder's.
+# the bit), so both share the 0.495 mm pool: session 42's seeds 1-8, this folder's and unscaled/'s.
 runs, unscaled_runs = {}, {}
 for o in ('parallel', 'perpendicular'):
-    at_0495 = merged(S42.format(o), f'{D}/ucs-{o}.jsonl', only=0.495)
-    unscaled = merged(S42.format(o), f'{D}/unscaled/ucs-{o}.jsonl')
+    at_0495 = merged(S42.format(o), f'{D}/ucs-{o}.jsonl', f'{D}/unscaled/ucs-{o}.jsonl', only=0.495)
+    unscaled = merged(S42.format(o), f'{D}/unscaled/ucs-{o}.jsonl', only=0.35)
     unscaled_runs[o] = {**unscaled, **at_0495}
     runs[o] = {**pools(f'{D}/ucs-{o}.jsonl'), **at_0495}
     print(f'{o}, strengths scaled (q = 0.27):')
