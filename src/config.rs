@@ -297,10 +297,13 @@ pub struct StrengthScaling {
 }
 
 impl StrengthScaling {
+    /// The exponent when `strength_size_exponent` is unset: the toughness-keeping square root.
+    pub const SQUARE_ROOT: f64 = 0.5;
+
     /// The factor on the stated strengths of a specimen whose smallest radius is `rmin` (m).
     pub fn factor_at(self, rmin: f64) -> f64 {
         let ratio = self.rmin / rmin;
-        if self.exponent == 0.5 {
+        if self.exponent == Self::SQUARE_ROOT {
             // The square root as before the exponent existed, to the bit (powf may differ
             // in the last place), so the studies run with it reproduce.
             ratio.sqrt()
@@ -343,7 +346,7 @@ pub struct Study {
     /// The smallest radius (m) the matrix strengths are stated at and the exponent they scale
     /// with, and the alternate matrix's (`strength_rmin_mm`, `strength_size_exponent`;
     /// [`Study::matrices_at`]).
-    pub strength_rmin: [Option<StrengthScaling>; 2],
+    pub strength_scaling: [Option<StrengthScaling>; 2],
     /// The across-laminae strength ratio of the matrix and of the alternate matrix
     /// (`across_strength_ratio`; 1 where unset). The bonding applies it only with a
     /// lamination, whose planes orient it.
@@ -422,11 +425,13 @@ impl Study {
         };
         // Validated with the rest of each matrix (`matrix_model`).
         let matrices = [Some(&raw.matrix), raw.alternate_matrix.as_ref()];
-        let strength_rmin = matrices.map(|m| {
+        let strength_scaling = matrices.map(|m| {
             m.and_then(|m| {
                 m.strength_rmin_mm.map(|mm| StrengthScaling {
                     rmin: mm * 1e-3,
-                    exponent: m.strength_size_exponent.unwrap_or(0.5),
+                    exponent: m
+                        .strength_size_exponent
+                        .unwrap_or(StrengthScaling::SQUARE_ROOT),
                 })
             })
         });
@@ -516,7 +521,7 @@ impl Study {
             pl_size: [s.pl_width_mm * 1e-3, s.pl_height_mm * 1e-3],
             matrix,
             alternate,
-            strength_rmin,
+            strength_scaling,
             fabric,
             lamination,
             ucs: UcsParams {
@@ -582,8 +587,8 @@ impl Study {
             _ => m,
         };
         (
-            at(self.matrix, self.strength_rmin[0]),
-            self.alternate.map(|m| at(m, self.strength_rmin[1])),
+            at(self.matrix, self.strength_scaling[0]),
+            self.alternate.map(|m| at(m, self.strength_scaling[1])),
         )
     }
 
@@ -1005,7 +1010,7 @@ mod tests {
             MatrixModel::ParallelBond(p) => (p.tensile, p.cohesion, p.emod),
         };
         let stated = strengths(s.matrix);
-        assert_eq!(s.strength_rmin, [None, None]);
+        assert_eq!(s.strength_scaling, [None, None]);
         assert_eq!(strengths(s.matrices_at(s.rmin / 4.0).0), stated);
         let with = |v: f64, alternate: bool| {
             let mut raw = s.raw.clone();
@@ -1018,10 +1023,10 @@ mod tests {
             Study::from_raw(raw, &s.config_path, String::new())
         };
         let scaled = with(0.7, true).unwrap();
-        let r = scaled.strength_rmin[0].unwrap().rmin;
+        let r = scaled.strength_scaling[0].unwrap().rmin;
         assert_eq!(r, 0.7e-3);
-        assert_eq!(scaled.strength_rmin[0].unwrap().exponent, 0.5);
-        assert_eq!(scaled.strength_rmin[1], scaled.strength_rmin[0]);
+        assert_eq!(scaled.strength_scaling[0].unwrap().exponent, 0.5);
+        assert_eq!(scaled.strength_scaling[1], scaled.strength_scaling[0]);
         assert_eq!(strengths(scaled.matrices_at(r).0), stated);
         let (matrix, alternate) = scaled.matrices_at(r / 4.0);
         assert_eq!(
@@ -1072,7 +1077,7 @@ mod tests {
         let scaled = with(Some(0.495), 0.27).unwrap();
         let r = 0.495e-3;
         assert_eq!(
-            scaled.strength_rmin[0],
+            scaled.strength_scaling[0],
             Some(StrengthScaling {
                 rmin: r,
                 exponent: 0.27

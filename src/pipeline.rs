@@ -554,7 +554,7 @@ pub fn micro_parameters(study: &Study) -> Vec<crate::report::model::MicroParamet
         "deg",
         Some(pf.friction_angle.to_degrees()),
     );
-    if let Some(s) = study.strength_rmin[0] {
+    if let Some(s) = study.strength_scaling[0] {
         add(
             group,
             "strengths stated at smallest radius (scaled by its ratio to a specimen's, to the power below)",

@@ -58,7 +58,7 @@ def merged(*paths, only=None):
     return out
 
 
-def report(o, p, unscaled_035):
+def report(p, unscaled_035):
     for v in sorted(p, reverse=True):
         xs = list(p[v].values())
         if len(xs) < 2:
@@ -92,9 +92,9 @@ for o in ('parallel', 'perpendicular'):
     unscaled_runs[o] = {**unscaled, **at_0495}
     runs[o] = {**pools(f'{D}/ucs-{o}.jsonl'), **at_0495}
     print(f'{o}, strengths scaled (q = 0.27):')
-    report(o, runs[o], unscaled.get(0.35, {}))
+    report(runs[o], unscaled.get(0.35, {}))
     print(f'{o}, unscaled (q = 0; session 42 and unscaled/):')
-    report(o, unscaled_runs[o], None)
+    report(unscaled_runs[o], None)
 
 for name, r in (('scaled', runs), ('unscaled', unscaled_runs)):
     par, perp = r['parallel'], r['perpendicular']
